@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.25)
+project(stylevr VERSION 0.1.0 LANGUAGES CXX)
+
+# Layers, each a library, each depending only on the ones before it:
+#   svr_core (lib/core) <- svr_kinematics (lib/kinematics) <- svr_formats (formats/)
+#   <- svr_cli (cmd/common) <- the tools (cmd/*.cpp)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+option(SVR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SVR_BUILD_TESTS "Build the unit tests" ON)
+
+add_compile_options(-Wall -Wextra -Wshadow)
+if(SVR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CLI11 2.1 REQUIRED CONFIG)
+find_package(nlohmann_json 3.11 REQUIRED CONFIG)
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(svr_core STATIC
+  lib/core/conventions.cpp
+  lib/core/error.cpp
+  lib/core/motion.cpp)
+target_include_directories(svr_core PUBLIC ${PROJECT_SOURCE_DIR}/lib)
+target_link_libraries(svr_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+
+add_library(svr_kinematics STATIC
+  lib/kinematics/forward_kinematics.cpp
+  lib/kinematics/skeleton21.cpp
+  lib/kinematics/root_frame.cpp
+  lib/kinematics/contacts.cpp
+  lib/kinematics/clip.cpp
+  lib/kinematics/augment.cpp
+  lib/kinematics/resample.cpp
+  lib/kinematics/dataset.cpp
+)
+target_link_libraries(svr_kinematics PUBLIC svr_core)
+
+add_library(svr_formats STATIC
+  formats/npy.cpp
+  formats/npz.cpp
+  formats/bvh.cpp
+  formats/joint_map.cpp
+  formats/bvh_import.cpp
+  formats/motion_stream.cpp
+  formats/dataset_file.cpp
+  formats/synthetic_bvh.cpp)
+target_include_directories(svr_formats PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(svr_formats PUBLIC svr_kinematics PRIVATE ZLIB::ZLIB)
+
+add_library(svr_cli STATIC
+  cmd/common/cli.cpp
+  cmd/common/output.cpp)
+target_link_libraries(svr_cli PUBLIC svr_formats CLI11::CLI11)
+target_compile_definitions(svr_cli PUBLIC SVR_VERSION="${PROJECT_VERSION}")
+
+set(SVR_TOOLS bvh-import)
+foreach(tool IN LISTS SVR_TOOLS)
+  string(REPLACE "-" "_" source ${tool})
+  add_executable(${tool} cmd/${source}.cpp)
+  target_link_libraries(${tool} PRIVATE svr_cli)
+  install(TARGETS ${tool} RUNTIME DESTINATION bin)
+  install(FILES man/${tool}.1 DESTINATION share/man/man1)
+endforeach()
+install(FILES man/stylevr-motion.5 DESTINATION share/man/man5)
+install(FILES man/stylevr.7 DESTINATION share/man/man7)
+install(FILES completions/stylevr.bash DESTINATION share/bash-completion/completions
+        RENAME bvh-import)
+
+if(SVR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

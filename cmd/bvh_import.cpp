@@ -1,0 +1,75 @@
+// bvh-import: BVH motion capture -> motion stream (21 joints, 30 fps, metres), or a folder
+// of BVH files -> a training dataset. See bvh-import(1).
+#include "cmd/common/cli.h"
+#include "cmd/common/output.h"
+#include "core/error.h"
+#include "formats/bvh_import.h"
+#include "formats/dataset_file.h"
+
+#include <sstream>
+
+int main(int argc, char** argv) {
+  using namespace svr;
+  cli::Tool tool("bvh-import",
+                 "Import a BVH file as a motion stream of the 21-joint skeleton, or a folder of "
+                 "BVH files as a training dataset (--dataset).");
+  ImportOptions import;
+  DatasetOptions dataset;
+  std::string joint_map, folder, test_list;
+  bool no_mirror = false, no_reverse = false;
+  CLI::App& app = tool.app;
+  app.add_option("file", tool.options.input, "BVH file; - is standard input");
+  app.add_option("--joint-map", joint_map,
+                 "Joint map: a built-in name (cmu, bandai-namco) or a JSON file; default: the "
+                 "built-in map whose joints the skeleton has");
+  app.add_option("--metres-per-unit", import.metres_per_unit,
+                 "Length of one BVH unit in metres; default: the joint map's")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--fps", import.fps, "Output frame rate")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--style", import.style, "Style label; default: from the file name");
+  app.add_option("--content", import.content, "Content label; default: from the file name");
+  app.add_option("--contact-speed", import.clip.contacts.max_speed,
+                 "Foot contact: highest speed of a planted foot joint, m/s")->capture_default_str();
+  app.add_option("--contact-height", import.clip.contacts.max_height,
+                 "Foot contact: highest height of a planted foot joint, m")->capture_default_str();
+  CLI::Option* dataset_flag =
+      app.add_option("--dataset", folder, "Build a training dataset (NPZ) from every .bvh in FOLDER");
+  auto dataset_option = [&](CLI::Option* option) { option->needs(dataset_flag)->capture_default_str(); };
+  dataset_option(app.add_option("--test-list", test_list,
+                                "File naming the test clips; default: FOLDER/aberman_test_files.txt "
+                                "if present, else a seeded per-style split"));
+  dataset_option(app.add_option("--test-fraction", dataset.test_fraction, "Test share per style, seeded split")
+                     ->check(CLI::Range(0.0, 0.9)));
+  dataset_option(app.add_option("--window", dataset.window, "Window length, frames")->check(CLI::Range(2, 100000)));
+  dataset_option(app.add_option("--stride", dataset.stride, "Frames between window starts")->check(CLI::Range(1, 100000)));
+  dataset_option(app.add_option("--min-frames", dataset.min_frames, "Drop clips shorter than this")
+                     ->check(CLI::Range(2, 100000)));
+  dataset_option(app.add_flag("--no-mirror", no_mirror, "No mirrored copies of training clips"));
+  dataset_option(app.add_flag("--no-reverse", no_reverse, "No time-reversed copies of training clips"));
+  dataset_option(app.add_option("--split-seed", dataset.seed, "Seed of the per-style split"));
+
+  return tool.run(argc, argv, [&] {
+    JointMap file_map;
+    if (!joint_map.empty()) {
+      import.joint_map = builtin_joint_map(joint_map);
+      if (!import.joint_map) import.joint_map = &(file_map = read_joint_map_file(joint_map));
+    }
+    if (folder.empty()) {
+      const std::string where = tool.options.input == "-" ? "stdin" : tool.options.input;
+      std::istringstream text(cli::read_input(tool.options.input));
+      const Clip clip = import_bvh(read_bvh(text, where), where, import);
+      Motion motion = to_motion(clip);
+      tool.write_motion(motion);
+      return;
+    }
+    if (!tool.options.format.empty() && tool.options.format != "npz")
+      throw UsageError("a dataset is written as NPZ only, not --format " + tool.options.format);
+    dataset.mirror = !no_mirror;
+    dataset.reverse = !no_reverse;
+    std::string split;
+    const std::vector<LabelledClip> clips = import_folder(folder, import, test_list, dataset, split);
+    const Dataset built = build_dataset(clips, dataset, import.clip);
+    tool.log(std::to_string(clips.size()) + " files from " + folder + ", " + split + "\n" + summarize(built));
+    cli::write_output(tool.options.output, dataset_file::encode(built), true);
+  });
+}

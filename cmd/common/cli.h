@@ -1,0 +1,69 @@
+// The command-line layer shared by every tool: the common options (declared once, here),
+// the exit codes, error reporting and logging. A tool's main declares its own options on
+// the CLI::App, then hands its body to run():
+//
+//   int main(int argc, char** argv) {
+//     svr::cli::Tool tool("bvh-import", "Import BVH motion capture as a motion stream");
+//     ... tool.app.add_option(...) ...
+//     return tool.run(argc, argv, [&] { ... });
+//   }
+//
+// Exit codes (man/stylevr.7): 0 success (also when a reader closes the output pipe early),
+// 1 bad input or a failure while running, 2 usage error. Errors are one line on stderr:
+// "TOOL: error: WHAT (WHERE)".
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "core/motion.h"
+#include "formats/motion_stream.h"
+
+namespace svr::cli {
+
+enum ExitCode : int { kSuccess = 0, kFailure = 1, kUsage = 2 };
+
+struct CommonOptions {
+  std::string input = "-";
+  std::string output = "-";
+  std::string format;  // json, npz, npy; empty: from the output's extension, else json
+  bool quiet = false;
+  std::uint64_t seed = 0;
+};
+
+// Which of the common options a tool takes (-h, --version and -q always).
+struct Takes {
+  bool input = true;
+  bool output = true;
+  bool format = true;
+  bool seed = false;
+};
+
+class Tool {
+ public:
+  Tool(std::string name, const std::string& description, Takes takes = {});
+
+  // Parses argv and runs body, turning every error into its message and exit code.
+  int run(int argc, char** argv, const std::function<void()>& body);
+
+  // A line on stderr unless --quiet: "TOOL: message".
+  void log(const std::string& message) const;
+
+  // The motion stream from --input (or stdin).
+  Motion read_motion() const;
+  // Writes the motion to --output in the chosen encoding, atomically.
+  void write_motion(const Motion& motion) const;
+  stream::Encoding output_encoding() const;
+
+  const std::string& name() const { return name_; }
+
+  CLI::App app;
+  CommonOptions options;
+
+ private:
+  std::string name_;
+};
+
+}  // namespace svr::cli

@@ -1,0 +1,20 @@
+// Input and output files for the tools: "-" is stdin / stdout. Output goes to a temporary
+// file beside the target and is renamed over it on commit(), so a failed run leaves no
+// partial file; binary output to a terminal is refused.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace svr::cli {
+
+// The whole input; throws InputError when it cannot be read.
+std::string read_input(const std::string& path);
+
+// Thrown when the reader of stdout has gone away (EPIPE): the tool stops quietly.
+struct ClosedPipe {};
+
+// Writes `bytes` to `path` ("-" = stdout) atomically. `binary` refuses a terminal.
+void write_output(const std::string& path, std::string_view bytes, bool binary);
+
+}  // namespace svr::cli

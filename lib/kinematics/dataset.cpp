@@ -1,0 +1,219 @@
+#include "kinematics/dataset.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "kinematics/augment.h"
+#include "kinematics/skeleton21.h"
+
+namespace svr {
+
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+std::uint64_t hash_name(const std::string& name, std::uint64_t seed) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
+  for (unsigned char c : name) h = (h ^ c) * 1099511628211ULL;
+  return splitmix64(h ^ splitmix64(seed));
+}
+
+std::vector<std::string> sorted_unique(std::vector<std::string> names) {
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
+  return names;
+}
+
+int index_of(const std::vector<std::string>& names, const std::string& name) {
+  return static_cast<int>(std::lower_bound(names.begin(), names.end(), name) - names.begin());
+}
+
+void add_windows(Dataset& dataset, int clip_index) {
+  const int length = dataset.clips[clip_index].num_frames;
+  const int window = dataset.options.window;
+  if (length <= window) {
+    dataset.windows.push_back({clip_index, 0, length});
+    return;
+  }
+  int start = 0;
+  for (; start + window <= length; start += dataset.options.stride)
+    dataset.windows.push_back({clip_index, start, window});
+  if (start - dataset.options.stride + window < length)
+    dataset.windows.push_back({clip_index, length - window, window});
+}
+
+}  // namespace
+
+std::vector<bool> split_by_style(const std::vector<std::string>& names,
+                                 const std::vector<std::string>& styles, double fraction,
+                                 std::uint64_t seed) {
+  std::map<std::string, std::vector<size_t>> by_style;
+  for (size_t i = 0; i < names.size(); ++i) by_style[styles[i]].push_back(i);
+  std::vector<bool> test(names.size(), false);
+  for (auto& [style, members] : by_style) {
+    std::sort(members.begin(), members.end(), [&](size_t a, size_t b) {
+      const std::uint64_t ha = hash_name(names[a], seed), hb = hash_name(names[b], seed);
+      return ha != hb ? ha < hb : names[a] < names[b];
+    });
+    size_t count = static_cast<size_t>(std::ceil(fraction * static_cast<double>(members.size())));
+    if (members.size() >= 2) count = std::clamp<size_t>(count, 1, members.size() - 1);
+    else count = 0;
+    for (size_t k = 0; k < count; ++k) test[members[k]] = true;
+  }
+  return test;
+}
+
+Dataset build_dataset(const std::vector<LabelledClip>& clips, const DatasetOptions& options,
+                      const ClipOptions& clip_options) {
+  Dataset dataset;
+  dataset.options = options;
+  std::vector<std::string> styles, contents;
+  for (const LabelledClip& c : clips) {
+    styles.push_back(c.clip.style);
+    contents.push_back(c.clip.content);
+    if (dataset.fps == 0.0) dataset.fps = c.clip.fps;
+  }
+  dataset.style_names = sorted_unique(styles);
+  dataset.content_names = sorted_unique(contents);
+
+  std::vector<std::pair<const Clip*, DatasetClip>> kept;
+  std::vector<Clip> augmented;  // owns the augmented copies
+  augmented.reserve(clips.size() * 3);
+  for (const LabelledClip& c : clips) {
+    const int frames = static_cast<int>(c.clip.num_frames());
+    if (frames < options.min_frames) {
+      dataset.dropped_clips.push_back(c.clip.name);
+      dataset.dropped_frames += frames;
+      continue;
+    }
+    DatasetClip entry{c.clip.name, index_of(dataset.style_names, c.clip.style),
+                      index_of(dataset.content_names, c.clip.content), c.test,
+                      Augmentation::none, 0, frames};
+    kept.emplace_back(&c.clip, entry);
+    if (c.test) continue;
+    if (options.mirror) {
+      augmented.push_back(mirror(c.clip));
+      entry.augmentation = Augmentation::mirrored;
+      kept.emplace_back(&augmented.back(), entry);
+    }
+    if (options.reverse) {
+      augmented.push_back(reverse_time(c.clip, clip_options));
+      entry.augmentation = Augmentation::reversed;
+      kept.emplace_back(&augmented.back(), entry);
+      if (options.mirror) {
+        augmented.push_back(mirror(augmented.back()));
+        entry.augmentation = Augmentation::mirrored_reversed;
+        kept.emplace_back(&augmented.back(), entry);
+      }
+    }
+  }
+
+  long total = 0;
+  for (const auto& [clip, entry] : kept) total += entry.num_frames;
+  dataset.poses.resize(total, skeleton21::kPoseSize);
+  dataset.displacements.resize(total, 3);
+  dataset.contacts.resize(total, static_cast<Eigen::Index>(skeleton21::kFootJoints.size()));
+  int row = 0;
+  for (auto& [clip, entry] : kept) {
+    entry.first_frame = row;
+    dataset.poses.middleRows(row, entry.num_frames) = clip->local;
+    dataset.displacements.middleRows(row, entry.num_frames) = clip->displacements;
+    dataset.contacts.middleRows(row, entry.num_frames) = clip->contacts;
+    row += entry.num_frames;
+    dataset.clips.push_back(entry);
+    add_windows(dataset, static_cast<int>(dataset.clips.size()) - 1);
+  }
+
+  // Statistics over training frames only; d_0 (always zero) is left out of dx, dz, dyaw.
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(kNumChannels);
+  Eigen::VectorXd sum_squares = Eigen::VectorXd::Zero(kNumChannels);
+  Eigen::VectorXd count = Eigen::VectorXd::Zero(kNumChannels);
+  for (const DatasetClip& entry : dataset.clips) {
+    if (entry.test) continue;
+    for (int t = 0; t < entry.num_frames; ++t) {
+      Eigen::VectorXd channels(kNumChannels);
+      channels << dataset.poses.row(entry.first_frame + t).transpose(),
+          dataset.displacements.row(entry.first_frame + t).transpose();
+      const int used = t == 0 ? skeleton21::kPoseSize : kNumChannels;
+      sum.head(used) += channels.head(used);
+      sum_squares.head(used) += channels.head(used).cwiseAbs2();
+      count.head(used).array() += 1.0;
+    }
+  }
+  dataset.mean = sum.cwiseQuotient(count.cwiseMax(1.0));
+  dataset.std = (sum_squares.cwiseQuotient(count.cwiseMax(1.0)) - dataset.mean.cwiseAbs2())
+                    .cwiseMax(0.0)
+                    .cwiseSqrt();
+  for (int c = 0; c < kNumChannels; ++c)
+    if (!(dataset.std(c) > 1e-6)) {
+      dataset.std(c) = 1.0;
+      dataset.constant_channels.push_back(c);
+    }
+  return dataset;
+}
+
+std::string summarize(const Dataset& dataset) {
+  struct Counts {
+    int train_clips = 0, test_clips = 0;
+    long train_frames = 0, test_frames = 0, augmented_frames = 0;
+    int train_windows = 0, test_windows = 0;
+  };
+  std::vector<Counts> per_style(dataset.style_names.size());
+  Counts all;
+  for (const DatasetClip& c : dataset.clips) {
+    for (Counts* counts : {&per_style[c.style], &all}) {
+      if (c.augmentation != Augmentation::none) counts->augmented_frames += c.num_frames;
+      else if (c.test) ++counts->test_clips, counts->test_frames += c.num_frames;
+      else ++counts->train_clips, counts->train_frames += c.num_frames;
+    }
+  }
+  for (const DatasetWindow& w : dataset.windows) {
+    const DatasetClip& c = dataset.clips[w.clip];
+    for (Counts* counts : {&per_style[c.style], &all})
+      (c.test ? counts->test_windows : counts->train_windows) += 1;
+  }
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "clips: %d train, %d test, %zu dropped (shorter than %d frames, %ld frames)\n",
+                all.train_clips, all.test_clips, dataset.dropped_clips.size(),
+                dataset.options.min_frames, dataset.dropped_frames);
+  out += line;
+  std::snprintf(line, sizeof line,
+                "frames at %g fps: %ld train, %ld test, %ld more in augmented copies\n",
+                dataset.fps, all.train_frames, all.test_frames, all.augmented_frames);
+  out += line;
+  std::snprintf(line, sizeof line,
+                "windows: %d train, %d test (%d frames, a new one every %d; shorter clips "
+                "one window)\n",
+                all.train_windows, all.test_windows, dataset.options.window,
+                dataset.options.stride);
+  out += line;
+  std::snprintf(line, sizeof line, "%-14s %11s %12s %10s %11s %13s %12s\n", "style",
+                "train clips", "train frames", "test clips", "test frames", "train windows",
+                "test windows");
+  out += line;
+  for (size_t s = 0; s < per_style.size(); ++s) {
+    const Counts& c = per_style[s];
+    std::snprintf(line, sizeof line, "%-14s %11d %12ld %10d %11ld %13d %12d\n",
+                  dataset.style_names[s].c_str(), c.train_clips, c.train_frames, c.test_clips,
+                  c.test_frames, c.train_windows, c.test_windows);
+    out += line;
+  }
+  if (!dataset.dropped_clips.empty()) {
+    out += "dropped:";
+    for (const std::string& name : dataset.dropped_clips) out += " " + name;
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace svr

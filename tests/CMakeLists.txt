@@ -1,0 +1,35 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests mirror lib/ and formats/: tests/unit/<layer>/<file>_test.cpp.
+set(SVR_UNIT_TESTS
+  unit/core/motion_test.cpp
+  unit/kinematics/forward_kinematics_test.cpp
+  unit/kinematics/root_frame_test.cpp
+  unit/kinematics/augment_test.cpp
+  unit/kinematics/dataset_test.cpp
+  unit/formats/npy_test.cpp
+  unit/formats/npz_test.cpp
+  unit/formats/bvh_test.cpp
+  unit/formats/joint_map_test.cpp
+  unit/formats/bvh_import_test.cpp
+  unit/formats/motion_stream_test.cpp
+  unit/formats/dataset_file_test.cpp)
+
+add_executable(unit_tests ${SVR_UNIT_TESTS})
+target_link_libraries(unit_tests PRIVATE svr_formats GTest::gtest_main ZLIB::ZLIB)
+target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(unit_tests PRIVATE
+  SVR_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  SVR_TEST_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60)
+
+# A test helper, not installed: writes synthetic BVH clips for the end-to-end tests.
+add_executable(synthetic-bvh support/synthetic_bvh_main.cpp)
+target_link_libraries(synthetic-bvh PRIVATE svr_formats)
+
+# End-to-end tests: the real binaries under bats.
+find_program(BATS bats REQUIRED)
+add_test(NAME e2e COMMAND ${BATS} ${CMAKE_CURRENT_SOURCE_DIR}/e2e)
+set_tests_properties(e2e PROPERTIES ENVIRONMENT
+  "SVR_BIN=${PROJECT_BINARY_DIR}/bin;SVR_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data")
