@@ -71,6 +71,10 @@ foreach(tool IN LISTS SVR_TOOLS)
   install(TARGETS ${tool} RUNTIME DESTINATION bin)
   install(FILES man/${tool}.1 DESTINATION share/man/man1)
 endforeach()
+# Not installed: synthetic BVH clips for the tests and for the demo without ../shared/data.
+add_executable(synthetic-bvh tests/support/synthetic_bvh_main.cpp)
+target_link_libraries(synthetic-bvh PRIVATE svr_formats)
+
 install(FILES man/stylevr-motion.5 DESTINATION share/man/man5)
 install(FILES man/stylevr.7 DESTINATION share/man/man7)
 install(FILES completions/stylevr.bash DESTINATION share/bash-completion/completions

@@ -56,7 +56,7 @@ JointMap parse_joint_map(std::string_view json_text, const std::string& where) {
   json document;
   try {
     document = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw InputError(std::string("malformed JSON in joint map: ") + e.what(), where);
   }
   if (!document.is_object() || !document.contains("joints") || !document["joints"].is_object())

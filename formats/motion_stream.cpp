@@ -170,9 +170,9 @@ Motion decode_json(std::string_view bytes, const std::string& where) {
   Json doc;
   try {
     doc = Json::parse(bytes);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse errors, and numbers out of range
     std::string what = e.what();
-    if (const size_t at = what.find("parse error"); at != std::string::npos) what = what.substr(at);
+    if (const size_t at = what.find("] "); at != std::string::npos) what = what.substr(at + 2);
     throw InputError("malformed JSON: " + what, where);
   }
   if (!doc.is_object()) throw InputError("a motion stream must be a JSON object", where);

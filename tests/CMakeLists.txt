@@ -24,10 +24,6 @@ target_compile_definitions(unit_tests PRIVATE
   SVR_TEST_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60)
 
-# A test helper, not installed: writes synthetic BVH clips for the end-to-end tests.
-add_executable(synthetic-bvh support/synthetic_bvh_main.cpp)
-target_link_libraries(synthetic-bvh PRIVATE svr_formats)
-
 # End-to-end tests: the real binaries under bats.
 find_program(BATS bats REQUIRED)
 add_test(NAME e2e COMMAND ${BATS} ${CMAKE_CURRENT_SOURCE_DIR}/e2e)
