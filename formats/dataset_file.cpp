@@ -1,7 +1,5 @@
 #include "formats/dataset_file.h"
 
-#include <cstring>
-#include <map>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -45,11 +43,7 @@ std::string encode(const Dataset& d) {
   const std::int32_t version = kVersion;
   e.emplace_back("format", npy::Array::from_string(std::string(kFormatName)));
   e.emplace_back("version", npy::Array::from_int32(&version, {}));
-  npy::Array fps;
-  fps.dtype = npy::DType::float64;
-  fps.data.resize(sizeof d.fps);
-  std::memcpy(fps.data.data(), &d.fps, sizeof d.fps);
-  e.emplace_back("fps", fps);
+  e.emplace_back("fps", npy::Array::from_float64(&d.fps, {}));
   e.emplace_back("style_names", npy::Array::from_strings(d.style_names));
   e.emplace_back("content_names", npy::Array::from_strings(d.content_names));
   std::vector<std::string> names;
@@ -88,13 +82,10 @@ std::string encode(const Dataset& d) {
 
 Dataset decode(std::string_view bytes, const std::string& where) {
   const npz::Entries entries = npz::decode(bytes, where);
-  std::map<std::string, const npy::Array*> by_name;
-  for (const auto& [name, array] : entries) by_name[name] = &array;
   auto get = [&](const std::string& name) -> const npy::Array& {
-    auto it = by_name.find(name);
-    if (it == by_name.end())
-      throw InputError("dataset file has no '" + name + "' array (bvh-import --dataset writes it)", where);
-    return *it->second;
+    const npy::Array* array = npz::find(entries, name);
+    if (!array) throw InputError("dataset file has no '" + name + "' array (bvh-import --dataset writes it)", where);
+    return *array;
   };
   const std::string at = where + ": ";
   if (get("format").to_strings(at + "format") != std::vector<std::string>{std::string(kFormatName)})
@@ -103,10 +94,9 @@ Dataset decode(std::string_view bytes, const std::string& where) {
   if (version.size() != 1 || version[0] != kVersion)
     throw InputError("dataset file version is not " + std::to_string(kVersion), where);
   Dataset d;
-  const npy::Array& fps = get("fps");
-  if (fps.dtype != npy::DType::float64 || fps.data.size() != sizeof d.fps)
-    throw InputError("fps must be one float64", at + "fps");
-  std::memcpy(&d.fps, fps.data.data(), sizeof d.fps);
+  const std::vector<double> fps = get("fps").to_float64(at + "fps");
+  if (fps.size() != 1 || !(fps[0] > 0.0)) throw InputError("fps must be one positive number", at + "fps");
+  d.fps = fps[0];
   d.style_names = get("style_names").to_strings(at + "style_names");
   d.content_names = get("content_names").to_strings(at + "content_names");
   const std::vector<std::string> names = get("clip_names").to_strings(at + "clip_names");

@@ -1,8 +1,6 @@
 #include "formats/motion_stream.h"
 
 #include <charconv>
-#include <cstring>
-#include <map>
 #include <set>
 
 #include "core/error.h"
@@ -251,20 +249,12 @@ npy::Array frames_array(const FrameMatrix& m, std::vector<std::size_t> inner) {
   return npy::Array::from_float32(m.data(), shape);
 }
 
-npy::Array scalar_float64(double value) {
-  npy::Array a;
-  a.dtype = npy::DType::float64;
-  a.data.resize(sizeof value);
-  std::memcpy(a.data.data(), &value, sizeof value);
-  return a;
-}
-
 std::string encode_npz(const Motion& m) {
   npz::Entries e;
   const std::int32_t version = kVersion;
   e.emplace_back("format", npy::Array::from_string(std::string(kFormatName)));
   e.emplace_back("version", npy::Array::from_int32(&version, {}));
-  if (m.fps > 0.0) e.emplace_back("fps", scalar_float64(m.fps));
+  if (m.fps > 0.0) e.emplace_back("fps", npy::Array::from_float64(&m.fps, {}));
   const auto joints = static_cast<std::size_t>(m.num_joints());
   if (m.skeleton) {
     const Skeleton& s = *m.skeleton;
@@ -308,12 +298,7 @@ FrameMatrix matrix_from(const npy::Array& a, const std::string& field, std::size
 
 Motion decode_npz(std::string_view bytes, const std::string& where) {
   const npz::Entries entries = npz::decode(bytes, where);
-  std::map<std::string, const npy::Array*> by_name;
-  for (const auto& [name, array] : entries) by_name[name] = &array;
-  auto get = [&](const std::string& name) -> const npy::Array* {
-    auto it = by_name.find(name);
-    return it == by_name.end() ? nullptr : it->second;
-  };
+  auto get = [&](const std::string& name) { return npz::find(entries, name); };
   const npy::Array* version = get("version");
   if (!version) bad("missing: every stream states its version", "version", where);
   const std::vector<std::int32_t> v = version->to_int32(where + ": version");
@@ -321,10 +306,9 @@ Motion decode_npz(std::string_view bytes, const std::string& where) {
   check_version(v[0], where);
   Motion m;
   if (const npy::Array* fps = get("fps")) {
-    const std::vector<float> f = fps->to_float32(where + ": fps");
-    if (f.size() != 1 || !(f[0] > 0.0f)) bad("must be one positive number", "fps", where);
-    if (fps->dtype == npy::DType::float64) std::memcpy(&m.fps, fps->data.data(), sizeof m.fps);
-    else m.fps = f[0];
+    const std::vector<double> f = fps->to_float64(where + ": fps");
+    if (f.size() != 1 || !(f[0] > 0.0)) bad("must be one positive number", "fps", where);
+    m.fps = f[0];
   }
   if (const npy::Array* names = get("skeleton_joints")) {
     Skeleton s;

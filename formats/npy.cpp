@@ -512,6 +512,10 @@ Array Array::from_float32(const float* values, std::vector<std::size_t> shape) {
   return numeric_array(DType::float32, values, std::move(shape));
 }
 
+Array Array::from_float64(const double* values, std::vector<std::size_t> shape) {
+  return numeric_array(DType::float64, values, std::move(shape));
+}
+
 Array Array::from_int32(const std::int32_t* values, std::vector<std::size_t> shape) {
   return numeric_array(DType::int32, values, std::move(shape));
 }
@@ -541,6 +545,11 @@ std::vector<float> Array::to_float32(const std::string& where) const {
     }
     return static_cast<float>(value);
   });
+}
+
+std::vector<double> Array::to_float64(const std::string& where) const {
+  return convert_numbers<double>(*this, where, "float64",
+                                 [](std::size_t, auto value) { return static_cast<double>(value); });
 }
 
 std::vector<std::int32_t> Array::to_int32(const std::string& where) const {

@@ -27,6 +27,7 @@ struct Array {
 
   // Builders: `values` holds the product of `shape` elements.
   static Array from_float32(const float* values, std::vector<std::size_t> shape);
+  static Array from_float64(const double* values, std::vector<std::size_t> shape);
   static Array from_int32(const std::int32_t* values, std::vector<std::size_t> shape);
   static Array from_uint8(const std::uint8_t* values, std::vector<std::size_t> shape);
   // A 1-d '<U<w>' array, w the longest value in characters (at least 1). Throws
@@ -39,6 +40,7 @@ struct Array {
   // for a string array or a value that does not fit (a non-integral or out-of-range
   // value asked as int32, a finite value beyond float32's range).
   std::vector<float> to_float32(const std::string& where) const;
+  std::vector<double> to_float64(const std::string& where) const;
   std::vector<std::int32_t> to_int32(const std::string& where) const;
   // Unicode arrays only: UTF-32 to UTF-8, trailing NULs stripped.
   std::vector<std::string> to_strings(const std::string& where) const;

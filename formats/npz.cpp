@@ -505,4 +505,10 @@ Entries decode(std::string_view bytes, const std::string& where) {
   return ArchiveReader(bytes, where).read();
 }
 
+const npy::Array* find(const Entries& entries, std::string_view name) {
+  for (const auto& [entry_name, array] : entries)
+    if (entry_name == name) return &array;
+  return nullptr;
+}
+
 }  // namespace svr::npz

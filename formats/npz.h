@@ -24,4 +24,7 @@ std::string encode(const Entries& entries);
 // truncated, corrupt or outside the supported subset.
 Entries decode(std::string_view bytes, const std::string& where);
 
+// The array of that name, or nullptr.
+const npy::Array* find(const Entries& entries, std::string_view name);
+
 }  // namespace svr::npz
