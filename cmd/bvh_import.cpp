@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
   app.add_option("--contact-speed", import.clip.contacts.max_speed,
                  "Foot contact: highest speed of a planted foot joint, m/s")->capture_default_str();
   app.add_option("--contact-height", import.clip.contacts.max_height,
-                 "Foot contact: highest height of a planted foot joint, m")->capture_default_str();
+                 "Foot contact: highest height of a planted foot joint above its standing height "
+                 "(its 5% height quantile), m")->capture_default_str();
   CLI::Option* dataset_flag =
       app.add_option("--dataset", folder, "Build a training dataset (NPZ) from every .bvh in FOLDER");
   auto dataset_option = [&](CLI::Option* option) { option->needs(dataset_flag)->capture_default_str(); };

@@ -7,7 +7,8 @@
 //   contacts (uint8, N x 4: left ankle, left toe, right ankle, right toe)
 //   windows (int32, W x 3: clip, start, length)
 //   mean, std (float32, 66: pose channels then dx, dz, dyaw), constant_channels (int32)
-//   options (str, JSON of DatasetOptions), dropped_clips (str), summary (str)
+//   options (str, JSON of DatasetOptions and dropped_frames), dropped_clips (str),
+//   summary (str)
 #pragma once
 
 #include <string>

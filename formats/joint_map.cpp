@@ -23,8 +23,9 @@ constexpr std::string_view kBuiltinMaps[] = {
       "LeftForeArm": "LeftForeArm", "LeftHand": "LeftHand", "LeftHandIndex1": "LeftHandIndex1",
       "RightArm": "RightArm", "RightForeArm": "RightForeArm", "RightHand": "RightHand",
       "RightHandIndex1": "RightHandIndex1"}})",
-    // Bandai-Namco bones run along their joints' +x axes; its skeleton has no finger joint,
-    // so the hand tip is a point 4 cm along the hand (the CMU hand-to-index distance).
+    // Bandai-Namco bones run along their joints' x axes (+x on the left, -x on the right);
+    // its skeleton has no finger joint, so the hand tip is a point 4 cm along the hand (the
+    // CMU hand-to-index distance).
     R"({"name": "bandai-namco", "metres_per_unit": 0.01, "joints": {
       "Hips": "Hips", "LeftUpLeg": "UpperLeg_L", "LeftLeg": "LowerLeg_L", "LeftFoot": "Foot_L",
       "LeftToeBase": "Toes_L", "RightUpLeg": "UpperLeg_R", "RightLeg": "LowerLeg_R",
@@ -32,7 +33,7 @@ constexpr std::string_view kBuiltinMaps[] = {
       "Neck1": "Neck", "Head": "Head", "LeftArm": "UpperArm_L", "LeftForeArm": "LowerArm_L",
       "LeftHand": "Hand_L", "LeftHandIndex1": {"joint": "Hand_L", "offset": [4, 0, 0]},
       "RightArm": "UpperArm_R", "RightForeArm": "LowerArm_R", "RightHand": "Hand_R",
-      "RightHandIndex1": {"joint": "Hand_R", "offset": [4, 0, 0]}}})",
+      "RightHandIndex1": {"joint": "Hand_R", "offset": [-4, 0, 0]}}})",
 };
 
 const std::vector<JointMap>& builtin_maps() {

@@ -299,6 +299,12 @@ FrameMatrix matrix_from(const npy::Array& a, const std::string& field, std::size
 Motion decode_npz(std::string_view bytes, const std::string& where) {
   const npz::Entries entries = npz::decode(bytes, where);
   auto get = [&](const std::string& name) { return npz::find(entries, name); };
+  if (const npy::Array* format = get("format")) {
+    const std::vector<std::string> name = format->to_strings(where + ": format");
+    if (name.size() != 1 || name[0] != kFormatName)
+      throw InputError("not a motion stream: format is '" + (name.empty() ? "" : name[0]) + "', expected '" +
+                       std::string(kFormatName) + "'", where);
+  }
   const npy::Array* version = get("version");
   if (!version) bad("missing: every stream states its version", "version", where);
   const std::vector<std::int32_t> v = version->to_int32(where + ": version");

@@ -5,7 +5,10 @@ include(GoogleTest)
 set(SVR_UNIT_TESTS
   unit/core/motion_test.cpp
   unit/kinematics/forward_kinematics_test.cpp
+  unit/kinematics/skeleton21_test.cpp
   unit/kinematics/root_frame_test.cpp
+  unit/kinematics/contacts_test.cpp
+  unit/kinematics/resample_test.cpp
   unit/kinematics/augment_test.cpp
   unit/kinematics/dataset_test.cpp
   unit/formats/npy_test.cpp

@@ -1,6 +1,6 @@
 // The in-memory motion: what the motion stream (formats/motion_stream.h) carries between
-// tools. Every field but the frame rate is optional; a field is absent when its matrix
-// has no rows (or its std::optional is empty). Units and axes: core/conventions.h.
+// tools. Every field is optional: a field is absent when its matrix has no rows (or its
+// std::optional is empty), the frame rate when it is 0. Units and axes: core/conventions.h.
 #pragma once
 
 #include <Eigen/Core>

@@ -64,8 +64,8 @@ std::vector<bool> split_by_style(const std::vector<std::string>& names,
       return ha != hb ? ha < hb : names[a] < names[b];
     });
     size_t count = static_cast<size_t>(std::ceil(fraction * static_cast<double>(members.size())));
-    if (members.size() >= 2) count = std::clamp<size_t>(count, 1, members.size() - 1);
-    else count = 0;
+    if (fraction <= 0.0 || members.size() < 2) count = 0;
+    else count = std::clamp<size_t>(count, 1, members.size() - 1);
     for (size_t k = 0; k < count; ++k) test[members[k]] = true;
   }
   return test;

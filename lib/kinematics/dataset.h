@@ -71,7 +71,8 @@ struct LabelledClip {
 };
 
 // Test flags for clips of the given styles: a seeded `fraction` of each style's clips
-// (at least one when the style has two or more), chosen independently of input order.
+// (rounded up, at least one when the fraction is not 0 and the style has two or more
+// clips, never all of them), chosen independently of input order.
 std::vector<bool> split_by_style(const std::vector<std::string>& names,
                                  const std::vector<std::string>& styles, double fraction,
                                  std::uint64_t seed);

@@ -1,0 +1,99 @@
+# Shared helpers of the end-to-end tests: `load helpers` from a .bats file.
+#
+# Environment (set by CTest, tests/CMakeLists.txt):
+#   SVR_BIN          the build's bin directory (bvh-import, synthetic-bvh)
+#   SVR_SHARED_DATA  the shared data folder (../shared/data); tests on it skip when absent
+bats_require_minimum_version 1.5.0
+bats_load_library bats-support
+bats_load_library bats-assert
+
+: "${SVR_BIN:?SVR_BIN must name the bin directory of a build (see tests/CMakeLists.txt)}"
+SVR_SHARED_DATA=${SVR_SHARED_DATA:-/nonexistent}
+XIA=$SVR_SHARED_DATA/mocap_xia
+BANDAI=$SVR_SHARED_DATA/bandai_namco_motiondataset_1
+PY=/usr/bin/python3  # Debian's python3, which has numpy (not the first python3 on PATH)
+E2E_DIR=${BATS_TEST_DIRNAME}
+USAGE_HINT="(see 'bvh-import --help')"
+
+bvh_import() { "$SVR_BIN/bvh-import" "$@"; }
+
+# --- what a test needs ----------------------------------------------------------------
+
+need_xia() {
+  [[ -d $XIA ]] || skip "../shared/data not found: skipping the test on mocap_xia"
+}
+need_bandai() {
+  [[ -d $XIA ]] || skip "../shared/data not found: skipping the test on bandai_namco_motiondataset_1"
+  [[ -d $BANDAI ]] || skip "$BANDAI not found: skipping the test on bandai_namco_motiondataset_1"
+}
+need_jq() {
+  command -v jq >/dev/null || skip "jq not found: skipping a check made with jq"
+}
+need_numpy() {
+  "$PY" -c 'import numpy' 2>/dev/null || skip "numpy not importable by $PY: skipping a check made with numpy"
+}
+
+# --- data -----------------------------------------------------------------------------
+
+# Writes the 18 synthetic clips into $1 (created) and checks that the helper said so.
+make_synthetic() {
+  local count
+  count=$("$SVR_BIN/synthetic-bvh" "$1") || fail "synthetic-bvh $1 failed"
+  [[ $count == 18 ]] || fail "synthetic-bvh wrote '$count' clips, expected 18"
+}
+
+# For setup_file: one synthetic folder per .bats file, shared read-only by its tests.
+setup_synthetic_file() {
+  export SYN=$BATS_FILE_TMPDIR/synthetic
+  make_synthetic "$SYN"
+}
+
+# Values of a BVH file: the line number of MOTION, the declared frame count, the channels.
+motion_line() { grep -n '^MOTION' "$1" | cut -d: -f1; }
+declared_frames() { awk '/^Frames:/ { print $2 }' "$1"; }
+channel_count() { awk '$1 == "CHANNELS" { n += $2 } END { print n }' "$1"; }
+
+# Runs numpy code ($1) with the remaining arguments as sys.argv[1:].
+py() {
+  local code=$1
+  shift
+  "$PY" -c "import sys, json; import numpy as np
+$code" "$@"
+}
+
+# --- assertions on the last `run --separate-stderr` -------------------------------------
+
+# stderr is exactly one line, "bvh-import: error: WHAT (WHERE)", that ends with " ($1)"
+# (the place; skipped when $1 is empty) and contains every further argument.
+assert_error_line() {
+  local where=$1 part
+  shift
+  [[ $stderr != *$'\n'* && -n $stderr ]] ||
+    fail "expected exactly one line on stderr, got ${#stderr_lines[@]}:"$'\n'"$stderr"
+  [[ $stderr == "bvh-import: error: "* ]] ||
+    fail "stderr does not start with 'bvh-import: error: ': $stderr"
+  if [[ -n $where ]]; then
+    [[ $stderr == *" ($where)" ]] || fail "stderr does not end with ' ($where)': $stderr"
+  fi
+  for part in "$@"; do
+    [[ $stderr == *"$part"* ]] || fail "stderr does not say '$part': $stderr"
+  done
+}
+
+# A usage error: one error line that ends with the --help hint and says every argument.
+assert_usage_line() {
+  assert_error_line "" "$@"
+  [[ $stderr == *" $USAGE_HINT" ]] || fail "stderr does not end with \"$USAGE_HINT\": $stderr"
+}
+
+assert_no_stderr() {
+  [[ -z $stderr ]] || fail "expected nothing on stderr, got: $stderr"
+}
+
+# Neither the file $1/$2 nor a temporary file of it ($1/.$2.*) exists.
+assert_no_output_file() {
+  local dir=$1 name=$2 leftovers
+  [[ ! -e $dir/$name ]] || fail "$dir/$name was written by a failed run"
+  leftovers=$(compgen -G "$dir/.$name.*" || true)
+  [[ -z $leftovers ]] || fail "temporary file left behind: $leftovers"
+}
