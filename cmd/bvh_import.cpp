@@ -18,21 +18,26 @@ int main(int argc, char** argv) {
   std::string joint_map, folder, test_list;
   bool no_mirror = false, no_reverse = false;
   CLI::App& app = tool.app;
-  app.add_option("file", tool.options.input, "BVH file; - is standard input");
+  app.add_option("file", tool.options.input, "BVH file; - is standard input")
+      ->excludes(app.get_option("--input"));
   app.add_option("--joint-map", joint_map,
                  "Joint map: a built-in name (cmu, bandai-namco) or a JSON file; default: the "
                  "built-in map whose joints the skeleton has");
   app.add_option("--metres-per-unit", import.metres_per_unit,
                  "Length of one BVH unit in metres; default: the joint map's")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--fps", import.fps, "Output frame rate")->capture_default_str()->check(CLI::PositiveNumber);
+      ->check(cli::positive_number(1e6));
+  app.add_option("--fps", import.fps, "Output frame rate")->capture_default_str()->check(cli::positive_number(1000));
   app.add_option("--style", import.style, "Style label; default: from the file name");
   app.add_option("--content", import.content, "Content label; default: from the file name");
   app.add_option("--contact-speed", import.clip.contacts.max_speed,
-                 "Foot contact: highest speed of a planted foot joint, m/s")->capture_default_str();
+                 "Foot contact: highest speed of a planted foot joint, m/s")
+      ->capture_default_str()
+      ->check(cli::number_in(0, 100));
   app.add_option("--contact-height", import.clip.contacts.max_height,
                  "Foot contact: highest height of a planted foot joint above its standing height "
-                 "(its 5% height quantile), m")->capture_default_str();
+                 "(its 5% height quantile), m")
+      ->capture_default_str()
+      ->check(cli::number_in(0, 10));
   CLI::Option* dataset_flag =
       app.add_option("--dataset", folder, "Build a training dataset (NPZ) from every .bvh in FOLDER");
   auto dataset_option = [&](CLI::Option* option) { option->needs(dataset_flag)->capture_default_str(); };
@@ -40,7 +45,7 @@ int main(int argc, char** argv) {
                                 "File naming the test clips; default: FOLDER/aberman_test_files.txt "
                                 "if present, else a seeded per-style split"));
   dataset_option(app.add_option("--test-fraction", dataset.test_fraction, "Test share per style, seeded split")
-                     ->check(CLI::Range(0.0, 0.9)));
+                     ->check(cli::number_in(0.0, 0.9)));
   dataset_option(app.add_option("--window", dataset.window, "Window length, frames")->check(CLI::Range(2, 100000)));
   dataset_option(app.add_option("--stride", dataset.stride, "Frames between window starts")->check(CLI::Range(1, 100000)));
   dataset_option(app.add_option("--min-frames", dataset.min_frames, "Drop clips shorter than this")
@@ -63,8 +68,12 @@ int main(int argc, char** argv) {
       tool.write_motion(motion);
       return;
     }
-    if (!tool.options.format.empty() && tool.options.format != "npz")
-      throw UsageError("a dataset is written as NPZ only, not --format " + tool.options.format);
+    if (tool.output_encoding() != stream::Encoding::npz &&
+        (!tool.options.format.empty() || tool.options.output.ends_with(".json") ||
+         tool.options.output.ends_with(".npy")))
+      throw UsageError("a dataset is written as NPZ only, not as " +
+                       (tool.options.format.empty() ? "'" + tool.options.output + "'" : tool.options.format));
+    cli::refuse_binary_terminal(tool.options.output);
     dataset.mirror = !no_mirror;
     dataset.reverse = !no_reverse;
     std::string split;

@@ -81,10 +81,17 @@ Clip import_bvh(const BvhFile& bvh, const std::string& path, const ImportOptions
   for (const BvhJoint& joint : bvh.joints) names.push_back(joint.name);
   const JointMap* map = options.joint_map ? options.joint_map : detect_joint_map(names);
   if (!map) {
-    std::string known;
-    for (const std::string& name : builtin_joint_map_names()) known += (known.empty() ? "" : ", ") + name;
-    throw InputError("skeleton matches no built-in joint map (" + known +
-                         "); give one with --joint-map FILE (see bvh-import(1))", path);
+    const JointMap* closest = nullptr;
+    std::vector<std::string> lacking;
+    for (const std::string& name : builtin_joint_map_names()) {
+      const JointMap* candidate = builtin_joint_map(name);
+      std::vector<std::string> missing = missing_joints(*candidate, names);
+      if (!closest || missing.size() < lacking.size()) closest = candidate, lacking = std::move(missing);
+    }
+    std::string list;
+    for (const std::string& name : lacking) list += (list.empty() ? "'" : ", '") + name + "'";
+    throw InputError("skeleton matches no built-in joint map; the closest, '" + closest->name + "', needs " +
+                         list + "; give a map with --joint-map FILE (see bvh-import(1))", path);
   }
   if (const std::vector<std::string> missing = missing_joints(*map, names); !missing.empty()) {
     std::string list;

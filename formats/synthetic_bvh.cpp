@@ -37,8 +37,6 @@ constexpr JointSpec kJoints[] = {
     {"RThumb", 27, -0.5, 0, 0.5},
 };
 constexpr int kNumJoints = sizeof kJoints / sizeof kJoints[0];
-// Hips above the toes in the T-pose: 1.7 + 7 + 7 + 0.45 units.
-constexpr double kHipHeight = 16.15;
 
 }  // namespace
 
@@ -68,6 +66,10 @@ BvhFile synthetic_gait(const SyntheticGait& g) {
     bvh.frames(t, column + 2) = x_degrees;
   };
   const double speed = g.stride * g.cycles_per_second / kMetresPerUnit;  // units per second
+  // A leg of length 14 units swinging by A sin(phase) moves its foot at 14 A omega cos(phase)
+  // relative to the hips: equal to the walking speed at mid-stance.
+  const double omega = 2.0 * kPi * g.cycles_per_second;
+  const double leg_swing_degrees = speed / (14.0 * omega) * 180.0 / kPi;
   double x = 0.0, z = 0.0;
   for (int t = 0; t < g.num_frames; ++t) {
     const double time = t / g.fps;
@@ -78,16 +80,24 @@ BvhFile synthetic_gait(const SyntheticGait& g) {
       z += std::cos(yaw * kPi / 180.0) * speed / g.fps;
     }
     bvh.frames(t, 0) = x;
-    bvh.frames(t, 1) = kHipHeight * std::cos(g.leg_swing_degrees * kPi / 360.0) +
-                       g.bob / kMetresPerUnit * std::cos(2.0 * phase);
+    // The hips ride on the straight stance leg (cos(leg phase) <= 0), so its toe stays on
+    // the floor: hip joint 1.7 units below the hips, leg 14, toe 0.45 below the ankle.
+    const double stance_phase = std::cos(phase) <= 0.0 ? phase : phase + kPi;
+    const double stance_hip = leg_swing_degrees * std::sin(stance_phase) * kPi / 180.0;
+    bvh.frames(t, 1) = 1.7 + 14.0 * std::cos(stance_hip) + 0.45;
     bvh.frames(t, 2) = z;
     bvh.frames(t, 4) = yaw;
     // Legs: negative x rotation swings a leg forward; knees bend backwards (positive x).
     for (int side = 0; side < 2; ++side) {
       const double leg_phase = phase + side * kPi;
       const int up_leg = side ? 7 : 2, leg = up_leg + 1;
-      set(t, up_leg, 0, 0, -g.leg_swing_degrees * std::sin(leg_phase));
-      set(t, leg, 0, 0, g.knee_bend_degrees * std::max(0.0, std::sin(leg_phase - 0.5 * kPi)));
+      const double hip = -leg_swing_degrees * std::sin(leg_phase);
+      // The knee bends in the swing (cos > 0: the foot moving forward), straight in stance;
+      // the ankle keeps the foot level.
+      const double knee = g.knee_bend_degrees * std::max(0.0, std::cos(leg_phase));
+      set(t, up_leg, 0, 0, hip);
+      set(t, leg, 0, 0, knee);
+      set(t, leg + 1, 0, 0, -(hip + knee));
       // Arms down from the T-pose and swinging against the opposite leg.
       const int arm = side ? 25 : 18;
       set(t, arm, side ? -75.0 : 75.0, 0, g.arm_swing_degrees * std::sin(leg_phase));

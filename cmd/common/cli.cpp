@@ -1,6 +1,7 @@
 #include "cmd/common/cli.h"
 
 #include <csignal>
+#include <cstdio>
 #include <iostream>
 #include <new>
 
@@ -8,6 +9,47 @@
 #include "core/error.h"
 
 namespace svr::cli {
+
+namespace {
+
+CLI::Validator bounded(double lower, bool lower_open, double upper) {
+  const std::string form = (lower_open ? "a number above " : "a number from ") + CLI::detail::to_string(lower) +
+                           (lower_open ? ", at most " : " to ") + CLI::detail::to_string(upper);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        double value = 0.0;
+        if (!CLI::detail::lexical_cast(text, value)) return "'" + text + "' is not a number; expected " + form;
+        if (!(lower_open ? value > lower : value >= lower) || !(value <= upper))
+          return "'" + text + "' is out of range; expected " + form;
+        return {};
+      },
+      form);
+}
+
+// Error text as one printable line: control bytes and invalid UTF-8 quoted as \xNN.
+std::string printable(const std::string& text) {
+  std::string out;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    size_t length = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool valid = length > 0 && i + length <= text.size() && (c >= 0x20 || c == '\t') && c != 0x7F;
+    for (size_t k = 1; valid && k < length; ++k) valid = (static_cast<unsigned char>(text[i + k]) >> 6) == 0x2;
+    if (valid) {
+      out.append(text, i, length);
+      i += length - 1;
+    } else {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\x%02X", c);
+      out += escaped;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+CLI::Validator positive_number(double upper) { return bounded(0.0, true, upper); }
+CLI::Validator number_in(double lower, double upper) { return bounded(lower, false, upper); }
 
 Tool::Tool(std::string name, const std::string& description, Takes takes)
     : app(description, name), name_(std::move(name)) {
@@ -36,23 +78,23 @@ int Tool::run(int argc, char** argv, const std::function<void()>& body) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e) == 0 ? kSuccess : kUsage;  // --help, --version
-    std::cerr << name_ << ": error: " << e.what() << " (see '" << name_ << " --help')\n";
+    std::cerr << name_ << ": error: " << printable(e.what()) << " (see '" << name_ << " --help')\n";
     return kUsage;
   }
   try {
     body();
     return kSuccess;
   } catch (const InputError& e) {
-    std::cerr << name_ << ": error: " << e.message() << "\n";
+    std::cerr << name_ << ": error: " << printable(e.message()) << "\n";
   } catch (const UsageError& e) {
-    std::cerr << name_ << ": error: " << e.what() << " (see '" << name_ << " --help')\n";
+    std::cerr << name_ << ": error: " << printable(e.what()) << " (see '" << name_ << " --help')\n";
     return kUsage;
   } catch (const ClosedPipe&) {
     return kSuccess;
   } catch (const std::bad_alloc&) {
     std::cerr << name_ << ": error: out of memory\n";
   } catch (const std::exception& e) {
-    std::cerr << name_ << ": error: " << e.what() << "\n";
+    std::cerr << name_ << ": error: " << printable(e.what()) << "\n";
   }
   return kFailure;
 }

@@ -41,6 +41,10 @@ struct Takes {
   bool seed = false;
 };
 
+// Option checks with messages that quote the value and say the accepted form.
+CLI::Validator positive_number(double upper);  // 0 < value <= upper
+CLI::Validator number_in(double lower, double upper);  // lower <= value <= upper
+
 class Tool {
  public:
   Tool(std::string name, const std::string& description, Takes takes = {});

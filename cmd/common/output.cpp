@@ -46,10 +46,14 @@ std::string read_input(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+void refuse_binary_terminal(const std::string& path) {
+  if (path == "-" && ::isatty(STDOUT_FILENO))
+    throw UsageError("refusing to write binary output to a terminal; redirect it or give -o FILE");
+}
+
 void write_output(const std::string& path, std::string_view bytes, bool binary) {
+  if (binary) refuse_binary_terminal(path);
   if (path == "-") {
-    if (binary && ::isatty(STDOUT_FILENO))
-      throw UsageError("refusing to write binary output to a terminal; redirect it or give -o FILE");
     std::cout.flush();
     if (const int error = write_all(STDOUT_FILENO, bytes)) {
       if (error == EPIPE) throw ClosedPipe{};

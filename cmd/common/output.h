@@ -14,6 +14,10 @@ std::string read_input(const std::string& path);
 // Thrown when the reader of stdout has gone away (EPIPE): the tool stops quietly.
 struct ClosedPipe {};
 
+// Throws UsageError when binary output would go to a terminal; tools whose work is long
+// call it before starting.
+void refuse_binary_terminal(const std::string& path);
+
 // Writes `bytes` to `path` ("-" = stdout) atomically. `binary` refuses a terminal.
 void write_output(const std::string& path, std::string_view bytes, bool binary);
 

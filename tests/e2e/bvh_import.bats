@@ -170,7 +170,6 @@ print(p.shape, p.dtype, float(z["fps"]), x.shape, x.dtype, np.array_equal(x, p),
 }
 
 @test "an explicit --format wins over the output's extension" {
-  need_numpy
   cd "$T"
   bvh_import --format npz "$CLIP" -o looks-like.json
   [[ $(head -c 4 looks-like.json | od -An -tx1 | tr -d ' ') == 504b0304 ]] || fail "not a ZIP"
@@ -238,7 +237,6 @@ print(p.shape, p.dtype, float(z["fps"]), x.shape, x.dtype, np.array_equal(x, p),
 }
 
 @test "a joint map without metres_per_unit needs --metres-per-unit, which then gives the same positions" {
-  need_jq
   mkdir "$T/rig"
   make_rig_clip "$CLIP" "$T/rig/neutral_01_000.bvh"
   write_rig_map "$T/rig/map.json" ""
@@ -352,12 +350,15 @@ print(a.shape, b.shape, np.array_equal(a[..., [0, 2]], b[..., [0, 2]]), float(np
   head -n $((m + 2 + 189)) "$SYN/neutral_01_001.bvh" | sed 's/^Frames: .*/Frames: 189/' >"$T/exact.bvh"
   sed 's/^Frame Time: .*/Frame Time: 0.008333/' "$T/exact.bvh" >"$T/rounded.bvh"
   grep -qx 'Frame Time: 0.008333' "$T/rounded.bvh"
-  run -0 bvh_import --style neutral --content walk "$T/exact.bvh"
-  run -0 jq '.positions | length' <<<"$output"
+  bvh_import --style neutral --content walk "$T/exact.bvh" >"$T/exact.json"
+  bvh_import --style neutral --content walk "$T/rounded.bvh" >"$T/rounded.json"
+  run -0 jq '.positions | length' "$T/exact.json"
   assert_output 48
-  run -0 bvh_import --style neutral --content walk "$T/rounded.bvh"
-  run -0 jq '.positions | length' <<<"$output"
+  run -0 jq '.positions | length' "$T/rounded.json"
   assert_output 48
+  # The same source frames are kept (0, 4, 8, ...), not interpolated between.
+  run -0 jq -n --slurpfile a "$T/exact.json" --slurpfile b "$T/rounded.json" '$a[0].positions == $b[0].positions'
+  assert_output true
 }
 
 @test "Xia clips of every length keep ceil(frames_at_120/4) frames (labels.csv)" {
@@ -387,7 +388,7 @@ print(a.shape, b.shape, np.array_equal(a[..., [0, 2]], b[..., [0, 2]]), float(np
 
 @test "foot contacts follow --contact-speed and --contact-height" {
   need_jq
-  run -0 bvh_import --contact-speed 1000 --contact-height 1000 "$CLIP"
+  run -0 bvh_import --contact-speed 100 --contact-height 10 "$CLIP"
   run -0 jq -c '[.contacts.flags[][]] | unique' <<<"$output"
   assert_output '[1]'
   run -0 bvh_import --contact-speed 0 "$CLIP"

@@ -303,7 +303,7 @@ usage_fails() {
 }
 
 @test "--fps 0: exit 2" {
-  usage_fails --fps 0 "$BASE" -o out.json -- "--fps:" "Value 0"
+  usage_fails --fps 0 "$BASE" -o out.json -- "--fps:" "'0' is out of range"
 }
 
 @test "--fps abc: exit 2" {
@@ -323,8 +323,8 @@ usage_fails() {
 }
 
 @test "--dataset with --format json (or npy): exit 2" {
-  usage_fails --dataset "$SYN" --format json -o out.json -- "a dataset is written as NPZ only, not --format json"
-  usage_fails --dataset "$SYN" --format npy -o out.json -- "a dataset is written as NPZ only, not --format npy"
+  usage_fails --dataset "$SYN" --format json -o out.json -- "a dataset is written as NPZ only, not as json"
+  usage_fails --dataset "$SYN" --format npy -o out.json -- "a dataset is written as NPZ only, not as npy"
 }
 
 @test "--metres-per-unit 0 and --test-fraction 0.95: exit 2" {
