@@ -2,7 +2,8 @@ cmake_minimum_required(VERSION 3.25)
 project(stylevr VERSION 0.1.0 LANGUAGES CXX)
 
 # Layers, each a library, each depending only on the ones before it:
-#   svr_core (lib/core) <- svr_kinematics (lib/kinematics) <- svr_formats (formats/)
+#   svr_core (lib/core) <- svr_kinematics (lib/kinematics) <- svr_model (lib/model)
+#   <- svr_formats (formats/)
 #   <- svr_cli (cmd/common) <- the tools (cmd/*.cpp)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -13,8 +14,13 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 option(SVR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SVR_BUILD_TESTS "Build the unit tests" ON)
+# The model's matrix products are about 4 times faster with the machine's vector units.
+option(SVR_NATIVE "Optimise for the building machine's processor (-march=native)" ON)
 
 add_compile_options(-Wall -Wextra -Wshadow)
+if(SVR_NATIVE)
+  add_compile_options(-march=native)
+endif()
 if(SVR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
@@ -45,6 +51,23 @@ add_library(svr_kinematics STATIC
 )
 target_link_libraries(svr_kinematics PUBLIC svr_core)
 
+add_library(svr_model STATIC
+  lib/model/autodiff.cpp
+  lib/model/adam.cpp
+  lib/model/parameters.cpp
+  lib/model/config.cpp
+  lib/model/actnorm.cpp
+  lib/model/invertible_linear.cpp
+  lib/model/linear_step.cpp
+  lib/model/attention.cpp
+  lib/model/transformer.cpp
+  lib/model/coupling.cpp
+  lib/model/latent.cpp
+  lib/model/flow.cpp
+  lib/model/batch.cpp
+  lib/model/training.cpp)
+target_link_libraries(svr_model PUBLIC svr_kinematics Threads::Threads)
+
 add_library(svr_formats STATIC
   formats/npy.cpp
   formats/npz.cpp
@@ -53,9 +76,11 @@ add_library(svr_formats STATIC
   formats/bvh_import.cpp
   formats/motion_stream.cpp
   formats/dataset_file.cpp
+  formats/model_file.cpp
+  formats/training_session.cpp
   formats/synthetic_bvh.cpp)
 target_include_directories(svr_formats PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(svr_formats PUBLIC svr_kinematics PRIVATE ZLIB::ZLIB)
+target_link_libraries(svr_formats PUBLIC svr_model PRIVATE ZLIB::ZLIB)
 
 add_library(svr_cli STATIC
   cmd/common/cli.cpp
@@ -63,7 +88,7 @@ add_library(svr_cli STATIC
 target_link_libraries(svr_cli PUBLIC svr_formats CLI11::CLI11)
 target_compile_definitions(svr_cli PUBLIC SVR_VERSION="${PROJECT_VERSION}")
 
-set(SVR_TOOLS bvh-import)
+set(SVR_TOOLS bvh-import flow-train)
 foreach(tool IN LISTS SVR_TOOLS)
   string(REPLACE "-" "_" source ${tool})
   add_executable(${tool} cmd/${source}.cpp)

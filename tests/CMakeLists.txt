@@ -11,6 +11,9 @@ set(SVR_UNIT_TESTS
   unit/kinematics/resample_test.cpp
   unit/kinematics/augment_test.cpp
   unit/kinematics/dataset_test.cpp
+  unit/model/autodiff_test.cpp
+  unit/model/adam_test.cpp
+  unit/model/flow_test.cpp
   unit/formats/npy_test.cpp
   unit/formats/npz_test.cpp
   unit/formats/bvh_test.cpp

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <functional>
+#include <pthread.h>
 #include <limits>
 #include <random>
 #include <string>
@@ -81,7 +82,9 @@ Matrix reference(Eigen::Index rows, Eigen::Index cols, const std::function<doubl
 //    1.5e-5 * sqrt(n), i.e. up to ~2e-4 for the composite graphs (n ~ 100 outputs, deeper
 //    rounding).
 // The tolerance, 2e-3 * (|fd| + the largest |fd| of that input) + 1e-4 * the largest |fd|
-// over all inputs, leaves a margin of about 10 over that budget, while a wrong gradient
+// over all inputs, + 1e-5 (for gradients that are exactly 0: rounding of the accumulated
+// check's (prefill + g) - prefill, prefill in [-1, 1], is ~1e-7), leaves a margin of about 10
+// over that budget (the worst ratio measured over all checks here is 0.13), while a wrong gradient
 // (missing term, wrong transpose or factor) is off by the order of the gradient itself;
 // GradientCheck.DetectsAWrongGradient shows that an error of 1% of the gradient's scale in
 // a single element is caught.
@@ -105,7 +108,7 @@ GradientReport compare_gradients(const std::vector<Matrix>& analytic, const std:
     for (Eigen::Index j = 0; j < numeric[i].size(); ++j) {
       const double fd = numeric[i].data()[j];
       const double ad = analytic[i].data()[j];
-      const double tolerance = 2e-3 * (std::abs(fd) + input_scale) + 1e-4 * global_scale + 1e-12;
+      const double tolerance = 2e-3 * (std::abs(fd) + input_scale) + 1e-4 * global_scale + 1e-5;
       const double ratio = std::abs(ad - fd) / tolerance;
       if (!(ratio <= report.worst_ratio)) {  // NaN counts as worst
         report.worst_ratio = std::isnan(ratio) ? std::numeric_limits<double>::infinity() : ratio;
@@ -119,17 +122,34 @@ GradientReport compare_gradients(const std::vector<Matrix>& analytic, const std:
 
 struct Gradients {
   std::vector<Matrix> analytic, numeric;
+  // The same gradients from a backward() into gradients that already held something: the
+  // accumulating (+=) code paths rather than the first-contribution (=) ones.
+  std::vector<Matrix> accumulated;
 };
 
 Gradients gradients(const Function& f, const Inputs& inputs, std::uint32_t seed = 7) {
-  std::vector<Var> parameters;
-  for (const Matrix& input : inputs) parameters.push_back(parameter(input));
-  const Var out = f(parameters);
   std::mt19937 rng(seed);
-  const Matrix weights = uniform(out.rows(), out.cols(), rng);
-  backward(sum(mul(constant(weights), out)));
-
+  Matrix weights;
+  std::vector<Matrix> prefill;
+  auto backpropagate = [&](bool prefilled) {
+    std::vector<Var> parameters;
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      parameters.push_back(parameter(inputs[i]));
+      if (prefilled) parameters.back().grad() = prefill[i];
+    }
+    const Var out = f(parameters);
+    if (weights.size() == 0) weights = uniform(out.rows(), out.cols(), rng);
+    backward(sum(mul(constant(weights), out)));
+    std::vector<Matrix> grads;
+    for (std::size_t i = 0; i < inputs.size(); ++i)
+      grads.push_back(prefilled ? Matrix(parameters[i].grad() - prefill[i]) : parameters[i].grad());
+    return grads;
+  };
   Gradients result;
+  result.analytic = backpropagate(false);
+  for (const Matrix& input : inputs) prefill.push_back(uniform(input.rows(), input.cols(), rng));
+  result.accumulated = backpropagate(true);
+
   NoGradGuard no_grad;
   auto evaluate = [&](const Inputs& values) {
     std::vector<Var> constants;
@@ -137,7 +157,6 @@ Gradients gradients(const Function& f, const Inputs& inputs, std::uint32_t seed 
     return projection(weights, f(constants).value());
   };
   for (std::size_t i = 0; i < inputs.size(); ++i) {
-    result.analytic.push_back(parameters[i].grad());
     Matrix numeric(inputs[i].rows(), inputs[i].cols());
     Inputs shifted = inputs;
     for (Eigen::Index j = 0; j < inputs[i].size(); ++j) {
@@ -160,6 +179,8 @@ void expect_gradients(const Function& f, const Inputs& inputs, const std::string
   const Gradients g = gradients(f, inputs);
   const GradientReport report = compare_gradients(g.analytic, g.numeric);
   EXPECT_LT(report.worst_ratio, 1.0) << what << ": " << report.worst_place;
+  const GradientReport accumulated = compare_gradients(g.accumulated, g.numeric);
+  EXPECT_LT(accumulated.worst_ratio, 1.0) << what << ", accumulated: " << accumulated.worst_place;
 }
 
 TEST(GradientCheck, DetectsAWrongGradient) {
@@ -337,6 +358,11 @@ TEST(Reductions, ValuesAndGradients) {
     expect_gradients([](const std::vector<Var>& in) { return mean(in[0]); }, {a}, "mean " + s);
     expect_gradients([](const std::vector<Var>& in) { return sum_rows(in[0]); }, {a}, "sum_rows " + s);
     expect_gradients([](const std::vector<Var>& in) { return sum_cols(in[0]); }, {a}, "sum_cols " + s);
+    // Reductions of an intermediate whose gradient another consumer started.
+    expect_gradients([](const std::vector<Var>& in) {
+      const Var x = exp(in[0]);
+      return add_col(add_row(x, sum_rows(x)), sum_cols(x));
+    }, {a}, "reductions of a shared intermediate " + s);
   }
   EXPECT_THROW(mean(constant(Matrix(0, 3))), UsageError);
 }
@@ -628,18 +654,36 @@ TEST(Backward, RejectsLossesThatAreNotScalarParameterFunctions) {
   EXPECT_THROW(backward(Var()), UsageError);
 }
 
-TEST(Backward, LongChainsNeitherRecurseNorLeak) {
-  const int length = 100000;  // a recursive teardown or sort would overflow the stack
-  const Var p = parameter(Matrix::Ones(1, 4));
-  Var x = p;
-  for (int i = 0; i < length; ++i) x = add_scalar(x, 1e-3f);
-  EXPECT_EQ(graph_size(x), static_cast<std::size_t>(length) + 1);
-  backward(sum(x));
-  EXPECT_EQ(p.grad(), Matrix::Ones(1, 4));
-  Var y = p;
-  for (int i = 0; i < length; ++i) y = add_scalar(y, 1e-3f);
-  y = Var();  // dropped without backward
-  SUCCEED();
+// Runs `body` on a thread with a stack of `stack_bytes`.
+void run_with_stack(std::size_t stack_bytes, const std::function<void()>& body) {
+  pthread_attr_t attributes;
+  ASSERT_EQ(pthread_attr_init(&attributes), 0);
+  ASSERT_EQ(pthread_attr_setstacksize(&attributes, stack_bytes), 0);
+  pthread_t thread;
+  auto trampoline = [](void* argument) -> void* {
+    (*static_cast<const std::function<void()>*>(argument))();
+    return nullptr;
+  };
+  ASSERT_EQ(pthread_create(&thread, &attributes, trampoline, const_cast<std::function<void()>*>(&body)), 0);
+  pthread_join(thread, nullptr);
+  pthread_attr_destroy(&attributes);
+}
+
+TEST(Backward, LongChainsNeedNoDeepStack) {
+  // 100000 nodes on a 1 MB stack: a recursive sort or teardown (tens of bytes of stack per
+  // node) would crash here.
+  run_with_stack(1 << 20, [] {
+    const int length = 100000;
+    const Var p = parameter(Matrix::Ones(1, 4));
+    Var x = p;
+    for (int i = 0; i < length; ++i) x = add_scalar(x, 1e-3f);
+    EXPECT_EQ(graph_size(x), static_cast<std::size_t>(length) + 1);
+    backward(sum(x));
+    EXPECT_EQ(p.grad(), Matrix::Ones(1, 4));
+    Var y = p;
+    for (int i = 0; i < length; ++i) y = add_scalar(y, 1e-3f);
+    y = Var();  // dropped without backward
+  });
 }
 
 TEST(Backward, SharedSubexpressionsAreVisitedOnce) {

@@ -1,0 +1,71 @@
+// flow-train: trains a FlowSMM model on a dataset file (bvh-import --dataset) and writes
+// the model file. See flow-train(1).
+#include <iostream>
+
+#include "cmd/common/cli.h"
+#include "cmd/common/output.h"
+#include "core/error.h"
+#include "formats/dataset_file.h"
+#include "formats/training_session.h"
+
+int main(int argc, char** argv) {
+  using namespace svr;
+  cli::Tool tool("flow-train", "Train a FlowSMM model on a dataset file made by bvh-import --dataset.",
+                 cli::Takes{.input = true, .output = true, .format = false, .seed = true});
+  SessionOptions session;
+  std::string latent = "student-t-mixture";
+  bool single_actnorm = false, global_attention = false, no_linear_step = false;
+  CLI::App& app = tool.app;
+  app.add_option("dataset", tool.options.input, "Dataset file (NPZ)")->excludes(app.get_option("--input"));
+  app.add_option("--preset", session.preset, "Architecture: default, paper or tiny")
+      ->check(CLI::IsMember({"default", "paper", "tiny"}))->capture_default_str();
+  app.add_option("--latent", latent, "Latent: student-t-mixture, gaussian-mixture or gaussian")
+      ->check(CLI::IsMember({"student-t-mixture", "gaussian-mixture", "gaussian"}))->capture_default_str();
+  app.add_flag("--single-actnorm", single_actnorm, "One actnorm for all styles (ablation)");
+  app.add_flag("--global-attention", global_attention, "Attention over the whole window (ablation)");
+  app.add_flag("--no-linear-step", no_linear_step, "Without the linear-Gaussian first step (ablation)");
+  TrainOptions& train = session.train;
+  app.add_option("--steps", train.steps, "Optimisation steps")->capture_default_str()->check(CLI::Range(1, 10000000));
+  app.add_option("--batch-size", train.batch_size, "Windows per step")->capture_default_str()->check(CLI::Range(1, 100000));
+  app.add_option("--window", train.window_length, "Frames per window, the first tau as context")
+      ->capture_default_str()->check(CLI::Range(2, 100000));
+  app.add_option("--learning-rate", train.learning_rate, "Learning rate at the first step")
+      ->capture_default_str()->check(cli::positive_number(1));
+  app.add_option("--final-learning-rate", train.final_learning_rate, "Learning rate at the last step (linear decay)")
+      ->capture_default_str()->check(cli::positive_number(1));
+  app.add_option("--continuity-weight", train.continuity_weight, "Weight of the continuity loss")
+      ->capture_default_str()->check(cli::number_in(0, 1e6));
+  app.add_option("--context-dropout", train.context_dropout, "Probability of dropping a frame's context poses")
+      ->capture_default_str()->check(cli::number_in(0, 1));
+  app.add_option("--threads", train.threads, "Threads")->capture_default_str()->check(CLI::Range(1, 64));
+  app.add_option("--checkpoint", session.checkpoint, "Checkpoint file, written atomically");
+  app.add_option("--checkpoint-every", session.checkpoint_every, "Steps between checkpoints")
+      ->capture_default_str()->check(CLI::Range(1, 10000000));
+  app.add_option("--resume", session.resume, "Continue from this checkpoint");
+  app.add_option("--log", session.log, "Training log, one JSON object a line");
+  app.add_option("--evaluate-every", session.evaluate_every, "Steps between test NLL evaluations")
+      ->capture_default_str()->check(CLI::Range(1, 10000000));
+  app.add_option("--max-minutes", session.max_minutes, "Stop after this many minutes")
+      ->check(cli::positive_number(1e6));
+
+  return tool.run(argc, argv, [&] {
+    cli::refuse_binary_terminal(tool.options.output);
+    session.config = preset(session.preset);
+    session.config.latent = latent_from_name(latent);
+    session.config.multi_actnorm = !single_actnorm;
+    session.config.local_attention = !global_attention;
+    session.config.linear_step = !no_linear_step;
+    session.config.seed = tool.options.seed;
+    train.seed = tool.options.seed;
+    const std::string where = tool.options.input == "-" ? "stdin" : tool.options.input;
+    const Dataset dataset = dataset_file::decode(cli::read_input(tool.options.input), where);
+    std::ostream null_stream(nullptr);
+    const LoadedModel model = train_model(dataset, where, session, tool.options.quiet ? null_stream : std::cerr,
+                                          [](const std::string& path, const std::string& bytes) {
+                                            cli::write_output(path, bytes, true);
+                                          });
+    tool.log("test NLL per frame " + model.info.training["final_test_nll"].dump() + ", train " +
+             model.info.training["final_train_nll"].dump() + " (normalised units)");
+    cli::write_output(tool.options.output, model_file::encode(model.info, *model.flow), true);
+  });
+}

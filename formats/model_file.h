@@ -1,0 +1,64 @@
+// The model file: a FlowSMM model (lib/model) as a numpy archive (NPZ), version 1.
+// Self-describing; np.load reads it.
+//   format "stylevr-model" (str), version (int32)
+//   config (str): JSON of every hyper-parameter (model/config.h), the preset's name
+//   style_names, content_names (str): the labels, in the index order of the model
+//   normalisation_mean, normalisation_std (float32, 66): the dataset statistics (pose
+//     channels, then dx, dz, dyaw) that the model's inputs are normalised by
+//   latent_means (float32, styles x 63): the fixed means of the latent components
+//   training (str): JSON of the training data summary, options, steps and losses
+//   param/<name> (float32, rows x cols): each tensor by canonical name
+// A checkpoint is a model file with the trainer's state as well:
+//   adam/step (int32), adam/first/<name>, adam/second/<name> (float32), sampler (str)
+// Loading checks every tensor's presence and shape, and says which one is wrong.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "model/batch.h"
+#include "model/flow.h"
+
+namespace svr {
+
+// What a model file says besides the tensors.
+struct ModelInfo {
+  std::string preset;
+  std::vector<std::string> style_names;
+  std::vector<std::string> content_names;
+  Normalisation normalisation;
+  nlohmann::ordered_json training = nlohmann::ordered_json::object();
+};
+
+// A checkpoint's trainer state: the optimiser's moments in parameter order, its step, and
+// the window sampler's state.
+struct TrainerState {
+  int adam_step = 0;
+  std::vector<ad::Matrix> adam_first, adam_second;
+  std::string sampler;
+};
+
+struct LoadedModel {
+  ModelInfo info;
+  std::unique_ptr<Flow> flow;
+  std::optional<TrainerState> trainer_state;
+};
+
+namespace model_file {
+
+inline constexpr int kVersion = 1;
+inline constexpr std::string_view kFormatName = "stylevr-model";
+
+std::string encode(const ModelInfo& info, const Flow& flow, const TrainerState* trainer_state = nullptr);
+LoadedModel decode(std::string_view bytes, const std::string& where);
+
+nlohmann::ordered_json config_to_json(const FlowConfig& config);
+FlowConfig config_from_json(const nlohmann::ordered_json& json, const std::string& where);
+
+}  // namespace model_file
+}  // namespace svr

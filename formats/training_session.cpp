@@ -1,0 +1,135 @@
+#include "formats/training_session.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <ostream>
+
+#include "core/error.h"
+
+namespace svr {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Json = nlohmann::ordered_json;
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot open checkpoint", path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name, const SessionOptions& options,
+                        std::ostream& progress,
+                        const std::function<void(const std::string&, const std::string&)>& write_file) {
+  LoadedModel model;
+  std::optional<TrainerState> resumed;
+  if (!options.resume.empty()) {
+    model = model_file::decode(read_file(options.resume), options.resume);
+    if (!model.trainer_state) throw InputError("is a model file, not a checkpoint", options.resume);
+    if (model.info.style_names != dataset.style_names || model.info.content_names != dataset.content_names)
+      throw InputError("checkpoint was trained on other labels than this dataset's", options.resume);
+    resumed = std::move(model.trainer_state);
+  } else {
+    FlowConfig config = options.config;
+    config.num_styles = static_cast<int>(dataset.style_names.size());
+    config.num_contents = static_cast<int>(dataset.content_names.size());
+    model.flow = std::make_unique<Flow>(config);
+    model.info.preset = options.preset;
+    model.info.style_names = dataset.style_names;
+    model.info.content_names = dataset.content_names;
+    model.info.normalisation = normalisation_of(dataset);
+  }
+  Trainer trainer(*model.flow, dataset, options.train);
+  if (resumed) {
+    trainer.optimizer().load_state({resumed->adam_step, resumed->adam_first, resumed->adam_second});
+    trainer.restore(resumed->adam_step, resumed->sampler);
+    progress << "flow-train: resuming at step " << resumed->adam_step << "\n";
+  } else {
+    trainer.initialize();
+  }
+  std::ofstream log;
+  if (!options.log.empty()) {
+    log.open(options.log, resumed ? std::ios::app : std::ios::trunc);
+    if (!log) throw InputError("cannot write the training log", options.log);
+  }
+  const int rows_per_step =
+      options.train.batch_size * (options.train.window_length - model.flow->config().context_frames);
+  const auto start = Clock::now();
+  auto seconds = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  auto record = [&] {
+    model.info.training = {{"dataset", dataset_name},
+                           {"steps", trainer.steps_done()},
+                           {"batch_size", options.train.batch_size},
+                           {"window_length", options.train.window_length},
+                           {"learning_rate", options.train.learning_rate},
+                           {"final_learning_rate", options.train.final_learning_rate},
+                           {"continuity_weight", options.train.continuity_weight},
+                           {"context_dropout", options.train.context_dropout},
+                           {"seed", options.train.seed},
+                           {"windows", dataset.windows.size()}};
+  };
+  auto checkpoint = [&] {
+    record();
+    const ad::AdamState& adam = trainer.optimizer().state();
+    const TrainerState state{static_cast<int>(adam.step_count), adam.first_moments, adam.second_moments,
+                             trainer.sampler_state()};
+    write_file(options.checkpoint, model_file::encode(model.info, *model.flow, &state));
+  };
+  if (!resumed) {
+    const double initial = trainer.evaluate_nll(false, options.evaluate_windows);
+    progress << "flow-train: step 0 (initialised)  test nll " << initial << "\n";
+    if (log) log << Json{{"step", 0}, {"test_nll", initial}, {"wall_seconds", seconds()}}.dump() << "\n";
+  }
+  int steps_this_run = 0;
+  while (trainer.steps_done() < options.train.steps) {
+    if (options.max_minutes > 0 && seconds() > options.max_minutes * 60) {
+      progress << "flow-train: time budget of " << options.max_minutes << " min reached at step "
+               << trainer.steps_done() << "\n";
+      break;
+    }
+    const StepLosses losses = trainer.step();
+    ++steps_this_run;
+    const int step = trainer.steps_done();
+    const bool evaluate = step % options.evaluate_every == 0 || step == options.train.steps;
+    const double test_nll = evaluate ? trainer.evaluate_nll(false, options.evaluate_windows) : NAN;
+    if (step % options.log_every == 0 || evaluate || step == 1) {
+      const double rate = steps_this_run * rows_per_step / std::max(seconds(), 1e-9);
+      const double eta = (options.train.steps - step) * seconds() / steps_this_run;
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    "flow-train: step %d/%d  nll %.3f  continuity %.4f  loss %.3f  lr %.2e  %.0f frames/s  ETA %.0f s",
+                    step, options.train.steps, losses.nll, losses.continuity, losses.loss, trainer.learning_rate(),
+                    rate, eta);
+      progress << line;
+      if (evaluate) progress << "  test nll " << test_nll;
+      progress << "\n" << std::flush;
+      if (log) {
+        Json entry = {{"step", step}, {"train_nll", losses.nll}};
+        if (evaluate) entry["test_nll"] = test_nll;
+        entry["continuity"] = losses.continuity;
+        entry["loss"] = losses.loss;
+        entry["learning_rate"] = trainer.learning_rate();
+        entry["frames_per_second"] = rate;
+        entry["wall_seconds"] = seconds();
+        log << entry.dump() << "\n" << std::flush;
+      }
+    }
+    if (!options.checkpoint.empty() && step % options.checkpoint_every == 0) checkpoint();
+  }
+  if (!options.checkpoint.empty()) checkpoint();
+  record();
+  model.info.training["final_test_nll"] = trainer.evaluate_nll(false);
+  model.info.training["final_train_nll"] = trainer.evaluate_nll(true, 256);
+  model.info.training["wall_seconds"] = seconds();
+  model.trainer_state.reset();
+  return model;
+}
+
+}  // namespace svr

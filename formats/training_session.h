@@ -1,0 +1,39 @@
+// A whole training run of flow-train: initialise or resume, step, evaluate, log and write
+// checkpoints, then the final model file.
+//
+// Progress goes to `progress` (a line every log_every steps: step, loss terms, learning
+// rate, frames/s, ETA); the log file gets one JSON object a line:
+//   {"step", "train_nll", "test_nll" (when evaluated), "continuity", "loss",
+//    "learning_rate", "frames_per_second", "wall_seconds"}
+// Checkpoints are written atomically every checkpoint_every steps; resuming from one gives
+// the same parameters as the run that was not interrupted.
+#pragma once
+
+#include <functional>
+#include <iosfwd>
+#include <string>
+
+#include "formats/model_file.h"
+#include "model/training.h"
+
+namespace svr {
+
+struct SessionOptions {
+  TrainOptions train;
+  FlowConfig config;
+  std::string preset = "default";
+  std::string checkpoint;          // path; empty: no checkpoints
+  int checkpoint_every = 200;
+  std::string resume;              // a checkpoint to continue from
+  std::string log;                 // JSON-lines log path; empty: none
+  int log_every = 20;
+  int evaluate_every = 100;        // test NLL every this many steps
+  int evaluate_windows = 128;      // test windows per evaluation (all at the end)
+  double max_minutes = 0;          // > 0: stop early, with the model of the last step
+};
+
+// `write_file(path, bytes)` writes atomically. Returns the trained model.
+LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name, const SessionOptions& options,
+                      std::ostream& progress, const std::function<void(const std::string&, const std::string&)>& write_file);
+
+}  // namespace svr

@@ -1,0 +1,184 @@
+#include "model/training.h"
+
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+#include "core/error.h"
+
+namespace svr {
+
+Trainer::Trainer(Flow& flow, const Dataset& dataset, const TrainOptions& options)
+    : flow_(flow),
+      dataset_(dataset),
+      options_(options),
+      normalisation_(normalisation_of(dataset)),
+      optimizer_({}, ad::AdamOptions{options.learning_rate}),
+      sampler_(options.seed) {
+  std::vector<ad::Var> linear, others;
+  for (const auto& [name, var] : flow.parameters().all())
+    (name.rfind("linear_step.", 0) == 0 ? linear : others).push_back(var);
+  // In parameter order (the flow creates the linear step's first), so that checkpoints list
+  // the moments as the model lists its tensors.
+  if (!linear.empty()) optimizer_.add_group(linear, options.linear_step_rate);
+  optimizer_.add_group(others, 1.0f);
+  const int tau = flow.config().context_frames;
+  for (int w = 0; w < static_cast<int>(dataset.windows.size()); ++w) {
+    if (dataset.windows[w].length <= tau) continue;
+    (dataset.clips[dataset.windows[w].clip].test ? test_windows_ : train_windows_).push_back(w);
+  }
+  if (train_windows_.empty()) throw InputError("the dataset has no training window longer than the context");
+}
+
+float Trainer::learning_rate() const {
+  const float progress = options_.steps > 1 ? std::min(1.0f, static_cast<float>(step_) / (options_.steps - 1)) : 1.0f;
+  return options_.learning_rate + progress * (options_.final_learning_rate - options_.learning_rate);
+}
+
+std::vector<int> Trainer::next_windows() {
+  std::uniform_int_distribution<size_t> pick(0, train_windows_.size() - 1);
+  std::vector<int> windows(static_cast<size_t>(options_.batch_size));
+  for (int& w : windows) w = train_windows_[pick(sampler_)];
+  return windows;
+}
+
+void Trainer::initialize() {
+  // Every training window of at most a few thousand: enough rows for the linear fit.
+  std::vector<int> windows;
+  const size_t stride = std::max<size_t>(1, train_windows_.size() / 2000);
+  for (size_t i = 0; i < train_windows_.size(); i += stride) windows.push_back(train_windows_[i]);
+  const Batch batch = make_batch(dataset_, normalisation_, windows, options_.window_length, flow_.config(), 0.0f, nullptr);
+  // Padding rows repeat real frames; leave them out of the fit.
+  std::vector<Eigen::Index> real;
+  for (Eigen::Index i = 0; i < batch.weight.size(); ++i)
+    if (batch.weight(i) > 0) real.push_back(i);
+  FlowInput input = batch.input;
+  input.condition = ad::constant(batch.input.condition.value()(real, Eigen::all));
+  input.styles.clear();
+  for (Eigen::Index i : real) input.styles.push_back(batch.input.styles[static_cast<size_t>(i)]);
+  input.layout = {1, static_cast<int>(real.size())};  // the couplings are identities at init
+  flow_.initialize(batch.x(real, Eigen::all), input);
+}
+
+StepLosses Trainer::losses(const Batch& batch, std::uint64_t noise_seed, ad::GradientBuffer* gradients,
+                           float gradient_scale) const {
+  const ad::Var x = ad::constant(batch.x);
+  const float frames = batch.weight.sum();
+  const ad::Var weights = ad::constant(batch.weight.transpose() / std::max(frames, 1.0f));
+  const ad::Var nll = ad::matmul(weights, flow_.negative_log_likelihood(x, batch.input));
+  ad::Var loss = nll;
+  StepLosses out;
+  out.nll = nll.value()(0, 0);
+  const float pairs = batch.pair_weight.sum();
+  if (options_.continuity_weight > 0 && pairs > 0) {
+    std::mt19937_64 noise(noise_seed);
+    const ad::Var generated = flow_.inverse(
+        ad::constant(flow_.latent().sample(batch.input.styles, 1.0f, noise)), batch.input);
+    const Eigen::Index n = batch.x.rows();
+    const ad::Matrix real_steps = batch.x.bottomRows(n - 1) - batch.x.topRows(n - 1);
+    const ad::Var generated_steps = ad::sub(ad::slice_rows(generated, 1, n - 1), ad::slice_rows(generated, 0, n - 1));
+    const ad::Var per_pair = ad::sum_cols(ad::abs(ad::sub(generated_steps, ad::constant(real_steps))));
+    const ad::Var continuity = ad::matmul(
+        ad::constant(batch.pair_weight.transpose() / (pairs * static_cast<float>(batch.x.cols()))), per_pair);
+    out.continuity = continuity.value()(0, 0);
+    loss = ad::add(loss, ad::scale(continuity, options_.continuity_weight));
+  }
+  out.loss = loss.value()(0, 0);
+  if (gradients) ad::backward(ad::scale(loss, gradient_scale), *gradients);
+  return out;
+}
+
+StepLosses Trainer::step() {
+  const std::vector<int> windows = next_windows();
+  const int threads = std::clamp(options_.threads, 1, static_cast<int>(windows.size()));
+  std::vector<Batch> batches;
+  std::vector<std::uint64_t> noise_seeds;
+  const size_t per_thread = (windows.size() + threads - 1) / threads;
+  for (int t = 0; t < threads; ++t) {
+    const size_t begin = t * per_thread, end = std::min(windows.size(), begin + per_thread);
+    const std::vector<int> part(windows.begin() + begin, windows.begin() + end);
+    batches.push_back(make_batch(dataset_, normalisation_, part, options_.window_length, flow_.config(),
+                                 options_.context_dropout, &sampler_));
+    noise_seeds.push_back(sampler_());
+  }
+  // Each part's loss is a mean over its own frames: weight the parts by their frames.
+  float all_frames = 0;
+  for (const Batch& b : batches) all_frames += b.weight.sum();
+  std::vector<float> shares;
+  for (const Batch& b : batches) shares.push_back(b.weight.sum() / all_frames);
+  std::vector<ad::GradientBuffer> gradients(batches.size());
+  std::vector<StepLosses> results(batches.size());
+  std::vector<std::exception_ptr> errors(batches.size());
+  std::vector<std::thread> workers;
+  for (size_t t = 1; t < batches.size(); ++t)
+    workers.emplace_back([&, t] {
+      try {
+        results[t] = losses(batches[t], noise_seeds[t], &gradients[t], shares[t]);
+      } catch (...) {
+        errors[t] = std::current_exception();
+      }
+    });
+  try {
+    results[0] = losses(batches[0], noise_seeds[0], &gradients[0], shares[0]);
+  } catch (...) {
+    errors[0] = std::current_exception();
+  }
+  for (std::thread& worker : workers) worker.join();
+  for (const std::exception_ptr& error : errors)
+    if (error) std::rethrow_exception(error);
+
+  StepLosses total;
+  optimizer_.zero_grad();
+  for (size_t t = 0; t < batches.size(); ++t) {
+    total.nll += shares[t] * results[t].nll;
+    total.continuity += shares[t] * results[t].continuity;
+    total.loss += shares[t] * results[t].loss;
+    gradients[t].add_to_parameter_grads();
+  }
+  if (!std::isfinite(total.loss))
+    throw InputError("the loss is not finite at step " + std::to_string(step_ + 1) + " (NLL " +
+                     std::to_string(total.nll) + ", continuity " + std::to_string(total.continuity) + ")");
+  optimizer_.set_learning_rate(learning_rate());
+  optimizer_.step();
+  ++step_;
+  return total;
+}
+
+double Trainer::evaluate_nll(bool train, int max_windows) const {
+  const std::vector<int>& all = train ? train_windows_ : test_windows_;
+  if (all.empty()) return NAN;
+  ad::NoGradGuard no_grad;
+  const size_t count = max_windows < 0 ? all.size() : std::min(all.size(), static_cast<size_t>(max_windows));
+  const size_t stride = std::max<size_t>(1, all.size() / std::max<size_t>(count, 1));
+  double sum = 0, frames = 0;
+  std::vector<int> chunk;
+  auto flush = [&] {
+    if (chunk.empty()) return;
+    const Batch batch = make_batch(dataset_, normalisation_, chunk, options_.window_length, flow_.config(), 0.0f, nullptr);
+    const ad::Matrix nll = flow_.negative_log_likelihood(ad::constant(batch.x), batch.input).value();
+    sum += batch.weight.dot(Eigen::Map<const Eigen::VectorXf>(nll.data(), nll.rows()));
+    frames += batch.weight.sum();
+    chunk.clear();
+  };
+  for (size_t i = 0, taken = 0; i < all.size() && taken < count; i += stride, ++taken) {
+    chunk.push_back(all[i]);
+    if (chunk.size() == 64) flush();
+  }
+  flush();
+  return sum / std::max(frames, 1.0);
+}
+
+std::string Trainer::sampler_state() const {
+  std::ostringstream out;
+  out << sampler_;
+  return out.str();
+}
+
+void Trainer::restore(int steps_done, const std::string& sampler_state) {
+  step_ = steps_done;
+  std::istringstream in(sampler_state);
+  in >> sampler_;
+  if (!in) throw InputError("checkpoint has a malformed sampler state");
+}
+
+}  // namespace svr

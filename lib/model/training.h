@@ -1,0 +1,74 @@
+// Training FlowSMM on a dataset (kinematics/dataset.h): loss = NLL + continuity_weight *
+// L_con (paper eq. 17), Adam, data-parallel over threads.
+//
+// NLL is per modelled frame, in the normalised units of the dataset statistics (nats; it is
+// often negative). L_con is |(x_t - x_{t-1}) - (x'_t - x'_{t-1})|, averaged over channels
+// and consecutive pairs of real frames, where x' = f(z') with z' drawn from the frame's style
+// component under the same teacher-forced context: averaging (not the paper's sum over 63
+// channels) keeps the two terms of the same order, which the training log shows.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "model/adam.h"
+#include "model/batch.h"
+
+namespace svr {
+
+struct TrainOptions {
+  int batch_size = 32;           // windows per step
+  int window_length = 32;        // frames per window (tau of them context)
+  int steps = 1000;
+  float learning_rate = 5e-4f;   // at step 0, falling linearly to final_learning_rate
+  float final_learning_rate = 5e-5f;
+  // The linear step starts at its least-squares fit: a smaller rate keeps it near there.
+  float linear_step_rate = 0.1f;
+  float continuity_weight = 24.0f;
+  float context_dropout = 0.0f;
+  int threads = 2;
+  std::uint64_t seed = 1;
+};
+
+struct StepLosses {
+  double nll = 0;         // per frame
+  double continuity = 0;  // L_con
+  double loss = 0;        // nll + weight * continuity
+};
+
+class Trainer {
+ public:
+  Trainer(Flow& flow, const Dataset& dataset, const TrainOptions& options);
+
+  // Data-dependent initialisation on a batch holding every style of the training set.
+  void initialize();
+  // One optimisation step; throws InputError when the loss is not finite.
+  StepLosses step();
+  int steps_done() const { return step_; }
+  float learning_rate() const;
+  // Mean NLL per frame over the test windows (or the training ones when train = true).
+  double evaluate_nll(bool train, int max_windows = -1) const;
+
+  // Checkpoint state beyond the parameters: the optimiser's and the sampler's.
+  ad::Adam& optimizer() { return optimizer_; }
+  std::string sampler_state() const;
+  void restore(int steps_done, const std::string& sampler_state);
+
+ private:
+  // The losses of one batch; with `gradients`, also d(gradient_scale * loss)/d parameters.
+  StepLosses losses(const Batch& batch, std::uint64_t noise_seed, ad::GradientBuffer* gradients,
+                    float gradient_scale = 1.0f) const;
+  std::vector<int> next_windows();
+
+  Flow& flow_;
+  const Dataset& dataset_;
+  TrainOptions options_;
+  Normalisation normalisation_;
+  std::vector<int> train_windows_, test_windows_;
+  ad::Adam optimizer_;
+  std::mt19937_64 sampler_;
+  int step_ = 0;
+};
+
+}  // namespace svr

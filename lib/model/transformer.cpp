@@ -1,0 +1,63 @@
+#include "model/transformer.h"
+
+#include "model/attention.h"
+
+#include <cmath>
+#include <random>
+
+namespace svr {
+
+// Xavier-uniform initialisation, seeded by the parameter's name so that a model does not
+// depend on the order its parts are built in.
+ad::Matrix xavier_uniform(int inputs, int outputs, const std::string& name, std::uint64_t seed) {
+  std::mt19937_64 generator(seed ^ std::hash<std::string>{}(name));
+  const float limit = std::sqrt(6.0f / static_cast<float>(inputs + outputs));
+  std::uniform_real_distribution<float> uniform(-limit, limit);
+  ad::Matrix m(inputs, outputs);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = uniform(generator);
+  return m;
+}
+
+Transformer::Transformer(ParameterSet& p, const std::string& prefix, const FlowConfig& config)
+    : heads_(config.num_heads), window_(config.local_attention ? config.context_frames : -1) {
+  const int d = config.model_width, f = config.feedforward_width;
+  for (int l = 0; l < config.num_layers; ++l) {
+    const std::string at = prefix + ".layers." + std::to_string(l);
+    Layer layer;
+    layer.norm1_gain = p.add(at + ".norm1.gain", ad::Matrix::Ones(1, d));
+    layer.norm1_bias = p.add(at + ".norm1.bias", ad::Matrix::Zero(1, d));
+    layer.qkv_weight = p.add(at + ".attention.qkv.weight", xavier_uniform(d, 3 * d, at + ".qkv", config.seed));
+    layer.qkv_bias = p.add(at + ".attention.qkv.bias", ad::Matrix::Zero(1, 3 * d));
+    layer.out_weight = p.add(at + ".attention.out.weight", xavier_uniform(d, d, at + ".out", config.seed));
+    layer.out_bias = p.add(at + ".attention.out.bias", ad::Matrix::Zero(1, d));
+    layer.position_bias = p.add(at + ".attention.position_bias",
+                                ad::Matrix::Zero(config.num_heads, config.context_frames + 1));
+    layer.norm2_gain = p.add(at + ".norm2.gain", ad::Matrix::Ones(1, d));
+    layer.norm2_bias = p.add(at + ".norm2.bias", ad::Matrix::Zero(1, d));
+    layer.hidden_weight = p.add(at + ".feedforward.hidden.weight", xavier_uniform(d, f, at + ".hidden", config.seed));
+    layer.hidden_bias = p.add(at + ".feedforward.hidden.bias", ad::Matrix::Zero(1, f));
+    layer.output_weight = p.add(at + ".feedforward.output.weight", xavier_uniform(f, d, at + ".output", config.seed));
+    layer.output_bias = p.add(at + ".feedforward.output.bias", ad::Matrix::Zero(1, d));
+    layers_.push_back(layer);
+  }
+}
+
+ad::Var Transformer::forward(const ad::Var& tokens, const SequenceLayout& layout) const {
+  ad::Var x = tokens;
+  const Eigen::Index d = tokens.cols();
+  const int window = window_ < 0 ? layout.frames_per_sequence - 1 : window_;
+  for (const Layer& layer : layers_) {
+    const ad::Var normed = ad::layer_norm_rows(x, layer.norm1_gain, layer.norm1_bias);
+    const ad::Var qkv = ad::add_row(ad::matmul(normed, layer.qkv_weight), layer.qkv_bias);
+    const ad::Var attended = local_attention(ad::slice_cols(qkv, 0, d), ad::slice_cols(qkv, d, d),
+                                                 ad::slice_cols(qkv, 2 * d, d), layer.position_bias,
+                                                 layout.frames_per_sequence, heads_, window);
+    x = ad::add(x, ad::add_row(ad::matmul(attended, layer.out_weight), layer.out_bias));
+    const ad::Var normed2 = ad::layer_norm_rows(x, layer.norm2_gain, layer.norm2_bias);
+    const ad::Var hidden = ad::gelu(ad::add_row(ad::matmul(normed2, layer.hidden_weight), layer.hidden_bias));
+    x = ad::add(x, ad::add_row(ad::matmul(hidden, layer.output_weight), layer.output_bias));
+  }
+  return x;
+}
+
+}  // namespace svr
