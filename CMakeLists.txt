@@ -95,6 +95,7 @@ foreach(tool IN LISTS SVR_TOOLS)
   target_link_libraries(${tool} PRIVATE svr_cli)
   install(TARGETS ${tool} RUNTIME DESTINATION bin)
   install(FILES man/${tool}.1 DESTINATION share/man/man1)
+  install(FILES completions/stylevr.bash DESTINATION share/bash-completion/completions RENAME ${tool})
 endforeach()
 # Not installed: synthetic BVH clips for the tests and for the demo without ../shared/data.
 add_executable(synthetic-bvh tests/support/synthetic_bvh_main.cpp)
@@ -102,8 +103,8 @@ target_link_libraries(synthetic-bvh PRIVATE svr_formats)
 
 install(FILES man/stylevr-motion.5 DESTINATION share/man/man5)
 install(FILES man/stylevr.7 DESTINATION share/man/man7)
-install(FILES completions/stylevr.bash DESTINATION share/bash-completion/completions
-        RENAME bvh-import)
+install(FILES completions/_stylevr DESTINATION share/zsh/vendor-completions)
+install(FILES completions/stylevr.fish DESTINATION share/fish/vendor_completions.d)
 
 if(SVR_BUILD_TESTS)
   enable_testing()

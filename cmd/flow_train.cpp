@@ -47,9 +47,13 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(1, 10000000));
   app.add_option("--max-minutes", session.max_minutes, "Stop after this many minutes")
       ->check(cli::positive_number(1e6));
+  app.add_option("--stop-after", session.stop_after,
+                 "Stop after this many steps of this run (the schedule still spans --steps); resume later")
+      ->check(CLI::Range(1, 10000000));
 
   return tool.run(argc, argv, [&] {
     cli::refuse_binary_terminal(tool.options.output);
+    ad::keep_freed_memory();
     session.config = preset(session.preset);
     session.config.latent = latent_from_name(latent);
     session.config.multi_actnorm = !single_actnorm;

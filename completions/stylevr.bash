@@ -66,3 +66,36 @@ _stylevr_bvh_import() {
   _stylevr_compgen file '' bvh "$cur"
 }
 complete -F _stylevr_bvh_import bvh-import
+
+_stylevr_flow_train() {
+  local cur prev
+  _stylevr_words
+  case $prev in
+    -i|--input) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    -o|--output) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    --seed) return 0 ;;
+    --preset) _stylevr_compgen choice default\ paper\ tiny '' "$cur"; return 0 ;;
+    --latent) _stylevr_compgen choice student-t-mixture\ gaussian-mixture\ gaussian '' "$cur"; return 0 ;;
+    --steps) return 0 ;;
+    --batch-size) return 0 ;;
+    --window) return 0 ;;
+    --learning-rate) return 0 ;;
+    --final-learning-rate) return 0 ;;
+    --continuity-weight) return 0 ;;
+    --context-dropout) return 0 ;;
+    --threads) return 0 ;;
+    --checkpoint) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    --checkpoint-every) return 0 ;;
+    --resume) return 0 ;;
+    --log) return 0 ;;
+    --evaluate-every) return 0 ;;
+    --max-minutes) return 0 ;;
+    --stop-after) return 0 ;;
+  esac
+  if [[ $cur == -* ]]; then
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --context-dropout\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --stop-after -- "$cur")
+    return 0
+  fi
+  _stylevr_compgen file '' '' "$cur"
+}
+complete -F _stylevr_flow_train flow-train

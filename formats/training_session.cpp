@@ -89,6 +89,7 @@ LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name,
   }
   int steps_this_run = 0;
   while (trainer.steps_done() < options.train.steps) {
+    if (options.stop_after > 0 && steps_this_run >= options.stop_after) break;
     if (options.max_minutes > 0 && seconds() > options.max_minutes * 60) {
       progress << "flow-train: time budget of " << options.max_minutes << " min reached at step "
                << trainer.steps_done() << "\n";
@@ -127,7 +128,6 @@ LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name,
   record();
   model.info.training["final_test_nll"] = trainer.evaluate_nll(false);
   model.info.training["final_train_nll"] = trainer.evaluate_nll(true, 256);
-  model.info.training["wall_seconds"] = seconds();
   model.trainer_state.reset();
   return model;
 }

@@ -30,6 +30,7 @@ struct SessionOptions {
   int evaluate_every = 100;        // test NLL every this many steps
   int evaluate_windows = 128;      // test windows per evaluation (all at the end)
   double max_minutes = 0;          // > 0: stop early, with the model of the last step
+  int stop_after = 0;              // > 0: stop after this many steps of this run
 };
 
 // `write_file(path, bytes)` writes atomically. Returns the trained model.

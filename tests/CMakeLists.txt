@@ -20,7 +20,9 @@ set(SVR_UNIT_TESTS
   unit/formats/joint_map_test.cpp
   unit/formats/bvh_import_test.cpp
   unit/formats/motion_stream_test.cpp
-  unit/formats/dataset_file_test.cpp)
+  unit/formats/dataset_file_test.cpp
+  unit/formats/model_file_test.cpp
+  unit/formats/training_session_test.cpp)
 
 add_executable(unit_tests ${SVR_UNIT_TESTS})
 target_link_libraries(unit_tests PRIVATE svr_formats GTest::gtest_main ZLIB::ZLIB)

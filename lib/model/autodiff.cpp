@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
+#include <malloc.h>
 #include <span>
 #include <string>
 #include <unordered_set>
@@ -773,6 +774,12 @@ void GradientBuffer::add(const GradientBuffer& other) {
 void backward(const Var& loss) { run_backward(loss, nullptr); }
 
 void backward(const Var& loss, GradientBuffer& buffer) { run_backward(loss, &buffer); }
+
+void keep_freed_memory() {
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 256 << 20);
+}
 
 bool grad_enabled() { return t_grad_enabled; }
 

@@ -113,6 +113,11 @@ void backward(const Var& loss);
 // then only read, never written.
 void backward(const Var& loss, GradientBuffer& buffer);
 
+// Every op allocates its result and backward frees it: with glibc's defaults each large
+// matrix is a fresh mmap and munmap, which made training four times slower (measured). A
+// tool that trains or samples calls this once at start to keep freed memory for reuse.
+void keep_freed_memory();
+
 // Grad mode of the calling thread; NoGradGuard turns it off for its lifetime (nestable).
 bool grad_enabled();
 class NoGradGuard {

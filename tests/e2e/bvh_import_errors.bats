@@ -343,7 +343,7 @@ usage_fails() {
     run -2 script -qec "'$SVR_BIN/bvh-import' --format $format '$BASE'" /dev/null </dev/null
     # The terminal shows stderr, with its CR LF line end, and nothing else.
     [[ ${#lines[@]} == 1 ]] || fail "expected one line on the terminal, got: $output"
-    [[ ${lines[0]%$'\r'} == "bvh-import: error: refusing to write binary output to a terminal; redirect it or give -o FILE $USAGE_HINT" ]] ||
+    [[ ${lines[0]%$'\r'} == "bvh-import: error: refusing to write binary output to a terminal; redirect it or give -o FILE (see 'bvh-import --help')" ]] ||
       fail "unexpected message: $output"
   done
   # A dataset (always NPZ) too.

@@ -13,7 +13,8 @@ XIA=$SVR_SHARED_DATA/mocap_xia
 BANDAI=$SVR_SHARED_DATA/bandai_namco_motiondataset_1
 PY=/usr/bin/python3  # Debian's python3, which has numpy (not the first python3 on PATH)
 E2E_DIR=${BATS_TEST_DIRNAME}
-USAGE_HINT="(see 'bvh-import --help')"
+# The tool whose errors the assertions check; a .bats file of another tool sets it.
+TOOL=bvh-import
 
 bvh_import() { "$SVR_BIN/bvh-import" "$@"; }
 
@@ -63,15 +64,15 @@ $code" "$@"
 
 # --- assertions on the last `run --separate-stderr` -------------------------------------
 
-# stderr is exactly one line, "bvh-import: error: WHAT (WHERE)", that ends with " ($1)"
+# stderr is exactly one line, "$TOOL: error: WHAT (WHERE)", that ends with " ($1)"
 # (the place; skipped when $1 is empty) and contains every further argument.
 assert_error_line() {
   local where=$1 part
   shift
   [[ $stderr != *$'\n'* && -n $stderr ]] ||
     fail "expected exactly one line on stderr, got ${#stderr_lines[@]}:"$'\n'"$stderr"
-  [[ $stderr == "bvh-import: error: "* ]] ||
-    fail "stderr does not start with 'bvh-import: error: ': $stderr"
+  [[ $stderr == "$TOOL: error: "* ]] ||
+    fail "stderr does not start with '$TOOL: error: ': $stderr"
   if [[ -n $where ]]; then
     [[ $stderr == *" ($where)" ]] || fail "stderr does not end with ' ($where)': $stderr"
   fi
@@ -82,8 +83,9 @@ assert_error_line() {
 
 # A usage error: one error line that ends with the --help hint and says every argument.
 assert_usage_line() {
+  local hint="(see '$TOOL --help')"
   assert_error_line "" "$@"
-  [[ $stderr == *" $USAGE_HINT" ]] || fail "stderr does not end with \"$USAGE_HINT\": $stderr"
+  [[ $stderr == *" $hint" ]] || fail "stderr does not end with \"$hint\": $stderr"
 }
 
 assert_no_stderr() {

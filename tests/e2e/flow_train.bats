@@ -1,0 +1,105 @@
+#!/usr/bin/env bats
+# flow-train end to end: a short training run on the synthetic data set, resuming, the
+# model file it writes, and bad input.
+
+load helpers
+
+setup_file() {
+  setup_synthetic_file
+  export DATASET=$BATS_FILE_TMPDIR/synthetic.npz
+  "$SVR_BIN/bvh-import" -q --dataset "$SYN" --window 16 -o "$DATASET"
+}
+
+setup() {
+  TOOL=flow-train
+  cd "$BATS_TEST_TMPDIR"
+}
+
+train() { "$SVR_BIN/flow-train" --preset tiny --window 16 --batch-size 4 "$@"; }
+
+@test "a short run writes a model file that numpy reads, and reports progress" {
+  need_numpy
+  run --separate-stderr train "$DATASET" --steps 6 --evaluate-every 3 --log log.jsonl -o model.npz
+  assert_success
+  [[ $stderr == *"step 0 (initialised)  test nll "* ]] || fail "no step 0 line: $stderr"
+  [[ $stderr == *"step 6/6 "*"frames/s"* ]] || fail "no progress of step 6: $stderr"
+  run -0 py '
+d = np.load(sys.argv[1])
+config = json.loads(str(d["config"]))
+assert str(d["format"]) == "stylevr-model", d["format"]
+assert config["num_steps"] == 2 and config["preset"] == "tiny", config
+assert list(d["style_names"]) == ["neutral", "old", "proud"], d["style_names"]
+assert d["param/steps.0.linear.lower"].shape == (63, 63)
+training = json.loads(str(d["training"]))
+assert training["steps"] == 6 and np.isfinite(training["final_test_nll"]), training
+print("ok")' model.npz
+  assert_output ok
+  run -0 jq -s 'map(.step) == [0, 1, 3, 6]' log.jsonl
+  assert_output true
+}
+
+@test "the same seed gives the same model, byte for byte; another seed another" {
+  run -0 train "$DATASET" --steps 3 -q --seed 5 -o a.npz
+  run -0 train "$DATASET" --steps 3 -q --seed 5 -o b.npz
+  run -0 train "$DATASET" --steps 3 -q --seed 6 -o c.npz
+  cmp a.npz b.npz
+  ! cmp -s a.npz c.npz
+}
+
+@test "resuming from a checkpoint gives the model of the run that was not interrupted" {
+  run -0 train "$DATASET" --steps 4 -q -o straight.npz
+  run -0 train "$DATASET" --steps 4 --stop-after 2 -q --checkpoint run.ckpt -o half.npz
+  run --separate-stderr train "$DATASET" --steps 4 --resume run.ckpt -o resumed.npz
+  assert_success
+  [[ $stderr == *"resuming at step 2"* ]] || fail "no resume line: $stderr"
+  cmp straight.npz resumed.npz
+  ! cmp -s straight.npz half.npz
+}
+
+@test "a model file is not a dataset: exit 1, one line" {
+  run -0 train "$DATASET" --steps 1 -q -o model.npz
+  run --separate-stderr train model.npz --steps 1 -o out.npz
+  assert_failure 1
+  assert_error_line "model.npz" "not a dataset file"
+  assert_no_output_file . out.npz
+}
+
+@test "a truncated dataset, a motion stream and a missing file: exit 1, one line, no output" {
+  head -c 5000 "$DATASET" > cut.npz
+  run --separate-stderr train cut.npz --steps 1 -o out.npz
+  assert_failure 1
+  assert_error_line "cut.npz"
+  assert_no_output_file . out.npz
+  "$SVR_BIN/bvh-import" "$SYN/old_01_000.bvh" -o motion.npz
+  run --separate-stderr train motion.npz --steps 1 -o out.npz
+  assert_failure 1
+  assert_error_line "motion.npz" "not a dataset file"
+  run --separate-stderr train nowhere.npz --steps 1 -o out.npz
+  assert_failure 1
+  assert_error_line "nowhere.npz" "cannot open"
+  assert_no_output_file . out.npz
+}
+
+@test "resuming from a model file that is no checkpoint: exit 1" {
+  run -0 train "$DATASET" --steps 1 -q -o model.npz
+  run --separate-stderr train "$DATASET" --steps 2 --resume model.npz -o out.npz
+  assert_failure 1
+  assert_error_line "model.npz" "not a checkpoint"
+  assert_no_output_file . out.npz
+}
+
+@test "usage errors: exit 2, one line" {
+  run --separate-stderr train "$DATASET" --steps 0 -o out.npz
+  assert_failure 2
+  assert_usage_line "--steps"
+  run --separate-stderr train "$DATASET" --latent cauchy -o out.npz
+  assert_failure 2
+  assert_usage_line "--latent"
+  run --separate-stderr train "$DATASET" --learning-rate -1 -o out.npz
+  assert_failure 2
+  assert_usage_line "--learning-rate" "out of range"
+  run --separate-stderr "$SVR_BIN/flow-train" --preset tiny "$DATASET" --window 10 --steps 1 -o out.npz
+  assert_failure 2
+  assert_usage_line "leaves no frame after the 10 context frames"
+  assert_no_output_file . out.npz
+}

@@ -1,0 +1,83 @@
+#include "formats/model_file.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "formats/npz.h"
+
+namespace svr {
+namespace {
+
+ModelInfo info_for(const FlowConfig& config) {
+  ModelInfo info;
+  info.preset = "tiny";
+  for (int s = 0; s < config.num_styles; ++s) info.style_names.push_back("style" + std::to_string(s));
+  for (int c = 0; c < config.num_contents; ++c) info.content_names.push_back("content" + std::to_string(c));
+  info.normalisation = {Eigen::VectorXf::Constant(kNumChannels, 0.5f), Eigen::VectorXf::Constant(kNumChannels, 2.0f)};
+  info.training = {{"steps", 3}};
+  return info;
+}
+
+FlowConfig tiny() {
+  FlowConfig config = preset("tiny");
+  config.num_styles = 3;
+  config.num_contents = 2;
+  return config;
+}
+
+std::string error_of(std::string_view bytes) {
+  try {
+    model_file::decode(bytes, "m.npz");
+  } catch (const InputError& e) {
+    return e.message();
+  }
+  return "no error";
+}
+
+TEST(ModelFile, RoundTripKeepsEveryTensorAndTheConfiguration) {
+  FlowConfig config = tiny();
+  config.latent = LatentKind::gaussian_mixture;
+  config.multi_actnorm = false;
+  Flow flow(config);
+  for (const auto& [name, var] : flow.parameters().all()) var.mutable_value().setRandom();
+  const std::string bytes = model_file::encode(info_for(config), flow);
+  const LoadedModel back = model_file::decode(bytes, "m.npz");
+  EXPECT_EQ(model_file::config_to_json(back.flow->config()), model_file::config_to_json(config));
+  EXPECT_EQ(back.info.style_names, info_for(config).style_names);
+  EXPECT_EQ(back.info.normalisation.std, info_for(config).normalisation.std);
+  EXPECT_EQ(back.flow->latent().means(), flow.latent().means());
+  ASSERT_EQ(back.flow->parameters().all().size(), flow.parameters().all().size());
+  for (size_t i = 0; i < flow.parameters().all().size(); ++i)
+    EXPECT_EQ(back.flow->parameters().all()[i].second.value(), flow.parameters().all()[i].second.value());
+  EXPECT_FALSE(back.trainer_state);
+  EXPECT_EQ(model_file::encode(back.info, *back.flow), bytes);
+}
+
+TEST(ModelFile, AWrongShapeIsNamed) {
+  const FlowConfig config = tiny();
+  Flow flow(config);
+  npz::Entries entries = npz::decode(model_file::encode(info_for(config), flow), "m.npz");
+  for (auto& [name, array] : entries)
+    if (name == "param/steps.0.linear.lower") {
+      const ad::Matrix wrong = ad::Matrix::Zero(62, 63);
+      array = npy::Array::from_float32(wrong.data(), {62, 63});
+    }
+  EXPECT_EQ(error_of(npz::encode(entries)),
+            "tensor 'param/steps.0.linear.lower' is [62,63], expected [63,63] (m.npz)");
+}
+
+TEST(ModelFile, DamagedOrForeignFilesFail) {
+  const FlowConfig config = tiny();
+  Flow flow(config);
+  const std::string bytes = model_file::encode(info_for(config), flow);
+  for (size_t length : {size_t{0}, size_t{10}, bytes.size() / 3, bytes.size() - 1})
+    EXPECT_THROW(model_file::decode(std::string_view(bytes).substr(0, length), "m.npz"), InputError);
+  npz::Entries entries = npz::decode(bytes, "m.npz");
+  entries.erase(entries.begin() + 10);
+  EXPECT_NE(error_of(npz::encode(entries)).find("has no"), std::string::npos);
+  EXPECT_NE(error_of(npz::encode({{"format", npy::Array::from_string("stylevr-dataset")}})).find("not a model file"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace svr

@@ -1,0 +1,99 @@
+#include "formats/training_session.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "formats/bvh_import.h"
+#include "formats/synthetic_bvh.h"
+
+namespace svr {
+namespace {
+
+Dataset synthetic_dataset() {
+  std::vector<LabelledClip> clips;
+  for (int i = 0; i < 6; ++i) {
+    SyntheticGait gait;
+    gait.num_frames = 120 + 20 * i;
+    gait.spine_lean_degrees = 8.0 * i;
+    gait.turn_degrees_per_second = 10.0 * (i - 2);
+    ImportOptions options;
+    options.style = i % 2 ? "old" : "proud";
+    options.content = i % 3 ? "walk" : "run";
+    clips.push_back({import_bvh(synthetic_gait(gait), "clip" + std::to_string(i) + ".bvh", options), i == 5});
+  }
+  DatasetOptions options;
+  options.window = 16;
+  return build_dataset(clips, options);
+}
+
+SessionOptions tiny_session(const std::string& folder, int steps) {
+  SessionOptions s;
+  s.config = preset("tiny");
+  s.preset = "tiny";
+  s.train.batch_size = 4;
+  s.train.window_length = 16;
+  s.train.steps = steps;
+  s.train.threads = 2;
+  s.checkpoint = folder + "/run.ckpt";
+  s.checkpoint_every = 3;
+  s.evaluate_every = 2;
+  s.log_every = 1;
+  s.log = folder + "/log.jsonl";
+  return s;
+}
+
+void write(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
+
+TEST(TrainingSession, ResumingGivesTheUninterruptedResult) {
+  const std::string folder = testing::TempDir() + "/training_session";
+  std::filesystem::create_directories(folder);
+  const Dataset dataset = synthetic_dataset();
+  std::ostringstream progress;
+  // The run writes checkpoints at steps 3 and 6; keep the one of step 3 as if the run had
+  // been stopped there.
+  std::string step3;
+  auto keep_first = [&](const std::string& path, const std::string& bytes) {
+    if (step3.empty()) step3 = bytes;
+    write(path, bytes);
+  };
+  const LoadedModel straight = train_model(dataset, "synthetic", tiny_session(folder, 6), progress, keep_first);
+  write(folder + "/step3.ckpt", step3);
+  SessionOptions rest = tiny_session(folder, 6);
+  rest.resume = folder + "/step3.ckpt";
+  rest.log = folder + "/resumed.jsonl";
+  const LoadedModel resumed = train_model(dataset, "synthetic", rest, progress, write);
+  const auto& a = straight.flow->parameters().all();
+  const auto& b = resumed.flow->parameters().all();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].second.value(), b[i].second.value()) << a[i].first;
+  EXPECT_NE(progress.str().find("resuming at step 3"), std::string::npos);
+  // The log: JSON lines, step 0 (the initialised model) and one a step.
+  std::ifstream log(folder + "/log.jsonl");
+  std::vector<int> steps;
+  for (std::string line; std::getline(log, line);) steps.push_back(nlohmann::json::parse(line).at("step"));
+  EXPECT_EQ(steps, (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
+}
+
+TEST(TrainingSession, TheFlowLearns) {
+  // Without the linear step's closed-form start, training alone must lower the NLL.
+  const std::string folder = testing::TempDir() + "/training_learns";
+  std::filesystem::create_directories(folder);
+  const Dataset dataset = synthetic_dataset();
+  std::ostringstream progress;
+  SessionOptions s = tiny_session(folder, 60);
+  s.checkpoint.clear();
+  s.log.clear();
+  s.config.linear_step = false;
+  s.train.learning_rate = 3e-3f;
+  s.train.final_learning_rate = 1e-3f;
+  const LoadedModel model = train_model(dataset, "synthetic", s, progress, write);
+  const double before = std::stod(progress.str().substr(progress.str().find("test nll ") + 9));
+  const double after = model.info.training["final_test_nll"];
+  EXPECT_LT(after, before - 10.0) << progress.str();
+}
+
+}  // namespace
+}  // namespace svr
