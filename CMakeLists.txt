@@ -101,6 +101,10 @@ endforeach()
 add_executable(synthetic-bvh tests/support/synthetic_bvh_main.cpp)
 target_link_libraries(synthetic-bvh PRIVATE svr_formats)
 
+# Not installed: the speed and memory benchmark of the model (see README).
+add_executable(flow-bench tests/bench/flow_bench.cpp)
+target_link_libraries(flow-bench PRIVATE svr_formats)
+
 install(FILES man/stylevr-motion.5 DESTINATION share/man/man5)
 install(FILES man/stylevr.7 DESTINATION share/man/man7)
 install(FILES completions/_stylevr DESTINATION share/zsh/vendor-completions)

@@ -10,7 +10,7 @@ OUT  ?= out
 
 XIA := $(DATA)/mocap_xia
 
-.PHONY: demo clean
+.PHONY: demo default-model ablations clean
 demo: | $(OUT)
 ifneq ($(wildcard $(XIA)/proud_01_000.bvh),)
 	$(BIN)/bvh-import $(XIA)/proud_01_000.bvh -o $(OUT)/proud_walk.json
@@ -24,6 +24,24 @@ else
 	$(BIN)/bvh-import --dataset $(OUT)/synthetic -o $(OUT)/xia-dataset.npz
 endif
 	@echo "demo: wrote $(OUT)/proud_walk.json, $(OUT)/old_run.npz and $(OUT)/xia-dataset.npz" >&2
+
+# The default model committed in models/, from the official Xia training split: the
+# command that made models/default.npz and models/default.log.jsonl (about 35 minutes on
+# two cores). Checkpoints go to $(OUT); an interrupted run continues with RESUME=1.
+TRAIN_STEPS ?= 15000
+TRAIN := $(BIN)/flow-train $(OUT)/xia-dataset.npz --steps $(TRAIN_STEPS) --checkpoint-every 500
+default-model: | $(OUT)
+	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
+	$(TRAIN) --checkpoint $(OUT)/default.ckpt.npz $(if $(RESUME),--resume $(OUT)/default.ckpt.npz) \
+	  --log models/default.log.jsonl -o models/default.npz
+
+# The paper's latent and actnorm ablations, with the default model's budget.
+ablations: | $(OUT)
+	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
+	$(TRAIN) --latent gaussian-mixture --checkpoint $(OUT)/gmm.ckpt.npz \
+	  --log $(OUT)/gaussian-mixture.log.jsonl -o $(OUT)/gaussian-mixture.npz
+	$(TRAIN) --single-actnorm --checkpoint $(OUT)/single-actnorm.ckpt.npz \
+	  --log $(OUT)/single-actnorm.log.jsonl -o $(OUT)/single-actnorm.npz
 
 $(OUT):
 	mkdir -p $@

@@ -20,10 +20,25 @@ Coupling::Coupling(ParameterSet& p, const std::string& prefix, const FlowConfig&
 void Coupling::shift_and_log_scale(const ad::Var& lower, const ad::Var& code, const SequenceLayout& layout,
                                    ad::Var& shift, ad::Var& log_scale) const {
   const ad::Var tokens = ad::add_row(ad::matmul(ad::concat_cols({lower, code}), input_weight_), input_bias_);
-  const ad::Var hidden = ad::layer_norm_rows(transformer_.forward(tokens, layout), norm_gain_, norm_bias_);
+  output(transformer_.forward(tokens, layout), shift, log_scale);
+}
+
+void Coupling::output(const ad::Var& transformed, ad::Var& shift, ad::Var& log_scale) const {
+  const ad::Var hidden = ad::layer_norm_rows(transformed, norm_gain_, norm_bias_);
   const ad::Var out = ad::add_row(ad::matmul(hidden, output_weight_), output_bias_);
   shift = ad::slice_cols(out, 0, upper_size_);
   log_scale = ad::scale(ad::tanh(ad::scale(ad::slice_cols(out, upper_size_, upper_size_), 1.0f / bound_)), bound_);
+}
+
+ad::Matrix Coupling::inverse_next(const ad::Matrix& y, const ad::Matrix& code, AttentionCache& cache) const {
+  ad::NoGradGuard no_grad;
+  const ad::Var lower = ad::constant(y.leftCols(lower_size_));
+  const ad::Var tokens = ad::add_row(ad::matmul(ad::concat_cols({lower, ad::constant(code)}), input_weight_), input_bias_);
+  ad::Var shift, log_scale;
+  output(ad::constant(transformer_.next(tokens.value(), cache)), shift, log_scale);
+  const ad::Var upper = ad::sub(
+      ad::mul(ad::constant(y.rightCols(upper_size_)), ad::exp(ad::scale(log_scale, -1.0f))), shift);
+  return ad::concat_cols({lower, upper}).value();
 }
 
 ad::Var Coupling::forward(const ad::Var& x, const ad::Var& code, const SequenceLayout& layout,

@@ -71,6 +71,23 @@ ad::Var Flow::inverse(const ad::Var& z, const FlowInput& input) const {
   return h;
 }
 
+ad::Matrix Flow::inverse_next(const ad::Matrix& z, const ad::Matrix& condition,
+                              const std::vector<Eigen::Index>& styles, GenerationState& state) const {
+  ad::NoGradGuard no_grad;
+  FlowInput input{{static_cast<int>(z.rows()), 1}, ad::constant(condition), styles};
+  const ad::Matrix code = context_code(input).value();
+  const std::vector<Eigen::Index> classes = actnorm_classes(input);
+  state.steps.resize(steps_.size());
+  ad::Var h = ad::constant(z);
+  for (size_t k = steps_.size(); k-- > 0;) {
+    h = ad::constant(steps_[k].coupling->inverse_next(h.value(), code, state.steps[k]));
+    h = steps_[k].linear->inverse(h);
+    h = steps_[k].actnorm->inverse(h, classes);
+  }
+  if (linear_step_) h = linear_step_->inverse(h, input.condition);
+  return h.value();
+}
+
 ad::Var Flow::negative_log_likelihood(const ad::Var& x, const FlowInput& input) const {
   const Encoded encoded = forward(x, input);
   return ad::scale(ad::add(latent_->log_density(encoded.z, input.styles), encoded.log_det), -1.0f);

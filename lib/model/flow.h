@@ -42,6 +42,15 @@ class Flow {
   // -log p(x | context) per row: -(log p(z) + log_det).
   ad::Var negative_log_likelihood(const ad::Var& x, const FlowInput& input) const;
 
+  // Generation frame by frame: the inverse for one new frame of each of a batch of
+  // sequences (rows: z, their conditions, styles), equal to inverse() of the whole
+  // sequences at their last frame; the state holds the attention caches.
+  struct GenerationState {
+    std::vector<AttentionCache> steps;
+  };
+  ad::Matrix inverse_next(const ad::Matrix& z, const ad::Matrix& condition, const std::vector<Eigen::Index>& styles,
+                          GenerationState& state) const;
+
   // Data-dependent initialisation on one batch that holds every style: the linear step's
   // closed-form fit, then each actnorm in turn on its own input (the last one aiming each
   // style at its latent mean).

@@ -42,6 +42,49 @@ Transformer::Transformer(ParameterSet& p, const std::string& prefix, const FlowC
   }
 }
 
+ad::Matrix Transformer::next(const ad::Matrix& tokens, AttentionCache& cache) const {
+  ad::NoGradGuard no_grad;
+  cache.keys.resize(layers_.size());
+  cache.values.resize(layers_.size());
+  const Eigen::Index d = tokens.cols(), sequences = tokens.rows(), head_width = d / heads_;
+  const float norm = 1.0f / std::sqrt(static_cast<float>(head_width));
+  ad::Var x = ad::constant(tokens);
+  for (size_t l = 0; l < layers_.size(); ++l) {
+    const Layer& layer = layers_[l];
+    const ad::Var normed = ad::layer_norm_rows(x, layer.norm1_gain, layer.norm1_bias);
+    const ad::Matrix qkv = ad::add_row(ad::matmul(normed, layer.qkv_weight), layer.qkv_bias).value();
+    std::deque<ad::Matrix>& keys = cache.keys[l];
+    std::deque<ad::Matrix>& values = cache.values[l];
+    keys.push_back(qkv.middleCols(d, d));
+    values.push_back(qkv.middleCols(2 * d, d));
+    if (window_ >= 0 && static_cast<int>(keys.size()) > window_ + 1) {
+      keys.pop_front();
+      values.pop_front();
+    }
+    const ad::Matrix& bias = layer.position_bias.value();
+    const int offsets = static_cast<int>(keys.size());
+    ad::Matrix attended = ad::Matrix::Zero(sequences, d);
+    Eigen::VectorXf scores(offsets);
+    for (Eigen::Index s = 0; s < sequences; ++s)
+      for (int h = 0; h < heads_; ++h) {
+        const auto q = qkv.row(s).segment(h * head_width, head_width);
+        for (int o = 0; o < offsets; ++o)
+          scores(o) = q.dot(keys[offsets - 1 - o].row(s).segment(h * head_width, head_width)) * norm +
+                      bias(h, std::min<Eigen::Index>(o, bias.cols() - 1));
+        scores = (scores.array() - scores.maxCoeff()).exp();
+        scores /= scores.sum();
+        for (int o = 0; o < offsets; ++o)
+          attended.row(s).segment(h * head_width, head_width) +=
+              scores(o) * values[offsets - 1 - o].row(s).segment(h * head_width, head_width);
+      }
+    x = ad::add(x, ad::add_row(ad::matmul(ad::constant(attended), layer.out_weight), layer.out_bias));
+    const ad::Var normed2 = ad::layer_norm_rows(x, layer.norm2_gain, layer.norm2_bias);
+    const ad::Var hidden = ad::gelu(ad::add_row(ad::matmul(normed2, layer.hidden_weight), layer.hidden_bias));
+    x = ad::add(x, ad::add_row(ad::matmul(hidden, layer.output_weight), layer.output_bias));
+  }
+  return x.value();
+}
+
 ad::Var Transformer::forward(const ad::Var& tokens, const SequenceLayout& layout) const {
   ad::Var x = tokens;
   const Eigen::Index d = tokens.cols();

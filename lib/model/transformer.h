@@ -4,6 +4,8 @@
 // a position-wise feed-forward block.
 #pragma once
 
+#include <deque>
+
 #include "model/config.h"
 #include "model/parameters.h"
 
@@ -19,11 +21,21 @@ struct SequenceLayout {
 // Xavier-uniform weights, seeded by the parameter's name and the model seed.
 ad::Matrix xavier_uniform(int inputs, int outputs, const std::string& name, std::uint64_t seed);
 
+// For generation frame by frame: each layer's keys and values of the frames that the next
+// frame attends to (the last `window` ones), for a batch of sequences; cost and memory per
+// frame stay constant in the length of the motion.
+struct AttentionCache {
+  std::vector<std::deque<ad::Matrix>> keys, values;  // per layer, oldest first: sequences x width
+};
+
 class Transformer {
  public:
   Transformer(ParameterSet& parameters, const std::string& prefix, const FlowConfig& config);
   // tokens: rows x model_width.
   ad::Var forward(const ad::Var& tokens, const SequenceLayout& layout) const;
+  // The outputs for one new frame of each sequence (tokens: sequences x model_width), as
+  // forward() gives them for the last frame of the sequences so far; updates the cache.
+  ad::Matrix next(const ad::Matrix& tokens, AttentionCache& cache) const;
 
  private:
   struct Layer {

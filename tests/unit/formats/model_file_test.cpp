@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
+#include <random>
+
 #include "core/error.h"
 #include "formats/npz.h"
 
@@ -77,6 +81,28 @@ TEST(ModelFile, DamagedOrForeignFilesFail) {
   EXPECT_NE(error_of(npz::encode(entries)).find("has no"), std::string::npos);
   EXPECT_NE(error_of(npz::encode({{"format", npy::Array::from_string("stylevr-dataset")}})).find("not a model file"),
             std::string::npos);
+}
+
+TEST(ModelFile, TheCommittedTinyModelLoads) {
+  std::ifstream in(std::string(SVR_TEST_FIXTURES_DIR) + "/model/tiny.npz", std::ios::binary);
+  ASSERT_TRUE(in);
+  const std::string bytes(std::istreambuf_iterator<char>(in), {});
+  const LoadedModel model = model_file::decode(bytes, "tiny.npz");
+  EXPECT_EQ(model.info.preset, "tiny");
+  EXPECT_EQ(model.info.style_names, (std::vector<std::string>{"neutral", "old", "proud"}));
+  EXPECT_EQ(model.info.training["steps"], 20);
+  // It is a working flow: latents map back to finite poses.
+  const FlowConfig& config = model.flow->config();
+  FlowInput input;
+  input.layout = {1, 4};
+  input.condition = ad::constant(ad::Matrix::Zero(4, config.condition_size()));
+  input.styles = {0, 1, 2, 0};
+  std::mt19937_64 generator(1);
+  ad::NoGradGuard no_grad;
+  const ad::Matrix z = model.flow->latent().sample(input.styles, 1.0f, generator);
+  const ad::Matrix x = model.flow->inverse(ad::constant(z), input).value();
+  EXPECT_TRUE(x.allFinite());
+  EXPECT_LT((model.flow->forward(ad::constant(x), input).z.value() - z).cwiseAbs().maxCoeff(), 1e-3f);
 }
 
 }  // namespace

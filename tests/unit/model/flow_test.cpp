@@ -149,3 +149,30 @@ TEST(Latent, StudentTDensityIntegratesLikeTheFormula) {
 
 }  // namespace
 }  // namespace svr
+
+namespace svr {
+namespace {
+
+TEST(Flow, CachedFrameByFrameGenerationEqualsTheFullInverse) {
+  for (bool local : {true, false}) {
+    const FlowConfig c = tiny_config(LatentKind::student_t_mixture, local);
+    Flow flow(c);
+    randomise(flow, 43);
+    const int sequences = 2, frames = 9;  // longer than the window of 2 frames
+    const FlowInput input = input_for(c, sequences, frames, 47);
+    const ad::Matrix z = random_matrix(input.layout.rows(), c.pose_size, 53);
+    ad::NoGradGuard no_grad;
+    const ad::Matrix full = flow.inverse(ad::constant(z), input).value();
+    Flow::GenerationState state;
+    for (int t = 0; t < frames; ++t) {
+      std::vector<Eigen::Index> rows, styles;
+      for (int s = 0; s < sequences; ++s) rows.push_back(s * frames + t);
+      for (Eigen::Index r : rows) styles.push_back(input.styles[static_cast<size_t>(r)]);
+      const ad::Matrix next = flow.inverse_next(z(rows, Eigen::all), input.condition.value()(rows, Eigen::all), styles, state);
+      EXPECT_LT((next - full(rows, Eigen::all)).cwiseAbs().maxCoeff(), 1e-4f) << "frame " << t << " local " << local;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace svr
