@@ -19,7 +19,10 @@ option(SVR_NATIVE "Optimise for the building machine's processor (-march=native)
 
 add_compile_options(-Wall -Wextra -Wshadow)
 if(SVR_NATIVE)
-  add_compile_options(-march=native)
+  # With AVX-512, GCC 12 reports false positives inside its own headers: -Wmaybe-uninitialized
+  # (their `__m512 __Y = __Y;`), -Warray-bounds in Eigen's vector loads, -Wrestrict in
+  # libstdc++'s string concatenation (GCC bug 105329).
+  add_compile_options(-march=native -Wno-maybe-uninitialized -Wno-array-bounds -Wno-restrict)
 endif()
 if(SVR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)

@@ -164,7 +164,13 @@ Matrix& zero_filled(Matrix& target, Eigen::Index rows, Eigen::Index cols) {
 }
 
 std::string shape_of(const Matrix& m) {
-  return "[" + std::to_string(m.rows()) + " x " + std::to_string(m.cols()) + "]";
+  // Appended piece by piece: "[" + std::string trips a false -Wrestrict in GCC 12.
+  std::string shape(1, '[');
+  shape += std::to_string(m.rows());
+  shape += " x ";
+  shape += std::to_string(m.cols());
+  shape += ']';
+  return shape;
 }
 
 const Matrix& value_of(const char* op, const Var& var) {
