@@ -12,7 +12,7 @@ using nlohmann::json;
 
 namespace {
 
-template <typename T, typename Field>
+template <typename Field>
 std::vector<std::int32_t> column(const std::vector<DatasetClip>& clips, Field field) {
   std::vector<std::int32_t> values;
   for (const DatasetClip& c : clips) values.push_back(static_cast<std::int32_t>(c.*field));
@@ -54,10 +54,10 @@ std::string encode(const Dataset& d) {
     augmentation.push_back(static_cast<std::uint8_t>(c.augmentation));
   }
   e.emplace_back("clip_names", npy::Array::from_strings(names));
-  e.emplace_back("clip_style", ints(column<int>(d.clips, &DatasetClip::style)));
-  e.emplace_back("clip_content", ints(column<int>(d.clips, &DatasetClip::content)));
-  e.emplace_back("clip_first_frame", ints(column<int>(d.clips, &DatasetClip::first_frame)));
-  e.emplace_back("clip_frames", ints(column<int>(d.clips, &DatasetClip::num_frames)));
+  e.emplace_back("clip_style", ints(column(d.clips, &DatasetClip::style)));
+  e.emplace_back("clip_content", ints(column(d.clips, &DatasetClip::content)));
+  e.emplace_back("clip_first_frame", ints(column(d.clips, &DatasetClip::first_frame)));
+  e.emplace_back("clip_frames", ints(column(d.clips, &DatasetClip::num_frames)));
   e.emplace_back("clip_test", npy::Array::from_uint8(test.data(), {test.size()}));
   e.emplace_back("clip_augmentation", npy::Array::from_uint8(augmentation.data(), {augmentation.size()}));
   const auto frames = static_cast<std::size_t>(d.poses.rows());

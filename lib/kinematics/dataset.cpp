@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <map>
 #include <set>
 
@@ -85,8 +86,7 @@ Dataset build_dataset(const std::vector<LabelledClip>& clips, const DatasetOptio
   dataset.content_names = sorted_unique(contents);
 
   std::vector<std::pair<const Clip*, DatasetClip>> kept;
-  std::vector<Clip> augmented;  // owns the augmented copies
-  augmented.reserve(clips.size() * 3);
+  std::deque<Clip> augmented;  // owns the augmented copies; `kept` points into it
   for (const LabelledClip& c : clips) {
     const int frames = static_cast<int>(c.clip.num_frames());
     if (frames < options.min_frames) {

@@ -43,7 +43,7 @@ std::vector<int> Trainer::next_windows() {
 }
 
 void Trainer::initialize() {
-  // Every training window of at most a few thousand: enough rows for the linear fit.
+  // Up to about 2,000 training windows, evenly spread: enough rows for the linear fit.
   std::vector<int> windows;
   const size_t stride = std::max<size_t>(1, train_windows_.size() / 2000);
   for (size_t i = 0; i < train_windows_.size(); i += stride) windows.push_back(train_windows_[i]);

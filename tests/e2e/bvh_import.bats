@@ -10,8 +10,7 @@ setup_file() {
 }
 
 setup() {
-  T=$BATS_TEST_TMPDIR/work  # not BATS_TEST_TMPDIR itself: `run --separate-stderr` writes there
-  mkdir "$T"
+  make_work_dir
   CLIP=$SYN/neutral_01_000.bvh  # 150 frames at 120 fps: 38 frames at 30 fps
 }
 

@@ -10,9 +10,7 @@ setup_file() {
 }
 
 setup() {
-  T=$BATS_TEST_TMPDIR/work  # not BATS_TEST_TMPDIR itself: `run --separate-stderr` writes there
-  mkdir "$T"
-  cd "$T"
+  make_work_dir
 }
 
 # Builds the dataset of the arguments into $T/$1 (the rest: bvh-import arguments), keeping

@@ -10,9 +10,7 @@ setup_file() {
 }
 
 setup() {
-  T=$BATS_TEST_TMPDIR/work  # not BATS_TEST_TMPDIR itself: `run --separate-stderr` writes there
-  mkdir "$T"
-  cd "$T"
+  make_work_dir
   # A copy of a synthetic clip, the base of the broken ones; named as the test likes.
   BASE=$SYN/neutral_01_000.bvh
   M=$(motion_line "$BASE")          # MOTION; Frames: at M+1, Frame Time: at M+2

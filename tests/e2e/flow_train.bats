@@ -12,7 +12,7 @@ setup_file() {
 
 setup() {
   TOOL=flow-train
-  cd "$BATS_TEST_TMPDIR"
+  make_work_dir
 }
 
 train() { "$SVR_BIN/flow-train" --preset tiny --window 16 --batch-size 4 "$@"; }

@@ -49,6 +49,14 @@ setup_synthetic_file() {
   make_synthetic "$SYN"
 }
 
+# For setup: a fresh working folder $T of the test, made the current folder. Not
+# BATS_TEST_TMPDIR itself: `run --separate-stderr` writes its files there.
+make_work_dir() {
+  T=$BATS_TEST_TMPDIR/work
+  mkdir "$T"
+  cd "$T" || fail "cannot enter $T"
+}
+
 # Values of a BVH file: the line number of MOTION, the declared frame count, the channels.
 motion_line() { grep -n '^MOTION' "$1" | cut -d: -f1; }
 declared_frames() { awk '/^Frames:/ { print $2 }' "$1"; }
