@@ -3,7 +3,7 @@ project(stylevr VERSION 0.1.0 LANGUAGES CXX)
 
 # Layers, each a library, each depending only on the ones before it:
 #   svr_core (lib/core) <- svr_kinematics (lib/kinematics) <- svr_model (lib/model)
-#   <- svr_formats (formats/)
+#   <- svr_formats (formats/) <- svr_synthesis (lib/synthesis: the tasks over streams)
 #   <- svr_cli (cmd/common) <- the tools (cmd/*.cpp)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -67,6 +67,7 @@ add_library(svr_model STATIC
   lib/model/coupling.cpp
   lib/model/latent.cpp
   lib/model/flow.cpp
+  lib/model/generation.cpp
   lib/model/batch.cpp
   lib/model/training.cpp)
 target_link_libraries(svr_model PUBLIC svr_kinematics Threads::Threads)
@@ -85,13 +86,17 @@ add_library(svr_formats STATIC
 target_include_directories(svr_formats PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(svr_formats PUBLIC svr_model PRIVATE ZLIB::ZLIB)
 
+add_library(svr_synthesis STATIC
+  lib/synthesis/synthesis.cpp)
+target_link_libraries(svr_synthesis PUBLIC svr_formats)
+
 add_library(svr_cli STATIC
   cmd/common/cli.cpp
   cmd/common/output.cpp)
-target_link_libraries(svr_cli PUBLIC svr_formats CLI11::CLI11)
-target_compile_definitions(svr_cli PUBLIC SVR_VERSION="${PROJECT_VERSION}")
+target_link_libraries(svr_cli PUBLIC svr_synthesis CLI11::CLI11)
+target_compile_definitions(svr_cli PUBLIC SVR_VERSION="${PROJECT_VERSION}" SVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-set(SVR_TOOLS bvh-import flow-train)
+set(SVR_TOOLS bvh-import flow-train flow-sample)
 foreach(tool IN LISTS SVR_TOOLS)
   string(REPLACE "-" "_" source ${tool})
   add_executable(${tool} cmd/${source}.cpp)
@@ -108,6 +113,7 @@ target_link_libraries(synthetic-bvh PRIVATE svr_formats)
 add_executable(flow-bench tests/bench/flow_bench.cpp)
 target_link_libraries(flow-bench PRIVATE svr_formats)
 
+install(FILES examples/models/default.npz DESTINATION share/stylevr/models)
 install(FILES man/stylevr-motion.5 DESTINATION share/man/man5)
 install(FILES man/stylevr.7 DESTINATION share/man/man7)
 install(FILES completions/_stylevr DESTINATION share/zsh/vendor-completions)

@@ -35,8 +35,10 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(cli::positive_number(1));
   app.add_option("--continuity-weight", train.continuity_weight, "Weight of the continuity loss")
       ->capture_default_str()->check(cli::number_in(0, 1e6));
-  app.add_option("--context-dropout", train.context_dropout, "Probability of dropping a frame's context poses")
+  app.add_option("--context-dropout", train.context.dropout, "Probability of dropping a frame's context poses")
       ->capture_default_str()->check(cli::number_in(0, 1));
+  app.add_option("--context-noise", train.context.noise, "Noise on the context poses (normalised units)")
+      ->capture_default_str()->check(cli::number_in(0, 10));
   app.add_option("--threads", train.threads, "Threads")->capture_default_str()->check(CLI::Range(1, 64));
   app.add_option("--checkpoint", session.checkpoint, "Checkpoint file, written atomically");
   app.add_option("--checkpoint-every", session.checkpoint_every, "Steps between checkpoints")

@@ -71,7 +71,8 @@ LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name,
                            {"learning_rate", options.train.learning_rate},
                            {"final_learning_rate", options.train.final_learning_rate},
                            {"continuity_weight", options.train.continuity_weight},
-                           {"context_dropout", options.train.context_dropout},
+                           {"context_dropout", options.train.context.dropout},
+                           {"context_noise", options.train.context.noise},
                            {"seed", options.train.seed},
                            {"windows", dataset.windows.size()}};
   };

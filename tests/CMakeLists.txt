@@ -14,6 +14,7 @@ set(SVR_UNIT_TESTS
   unit/model/autodiff_test.cpp
   unit/model/adam_test.cpp
   unit/model/flow_test.cpp
+  unit/model/flow_golden_test.cpp
   unit/formats/npy_test.cpp
   unit/formats/npz_test.cpp
   unit/formats/bvh_test.cpp

@@ -2,6 +2,8 @@
 
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <new>
 
@@ -48,6 +50,23 @@ std::string printable(const std::string& text) {
 
 }  // namespace
 
+std::string find_model(const std::string& option) {
+  if (!option.empty()) return option;
+  if (const char* env = std::getenv("STYLEVR_MODEL"); env && *env) return env;
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path binary = fs::read_symlink("/proc/self/exe", error);
+  std::vector<fs::path> candidates;
+  if (!error) candidates.push_back(binary.parent_path().parent_path() / "share/stylevr/models/default.npz");
+  candidates.push_back(fs::path(SVR_SOURCE_DIR) / "examples/models/default.npz");
+  std::string looked;
+  for (const fs::path& candidate : candidates) {
+    if (fs::is_regular_file(candidate, error)) return candidate.string();
+    looked += (looked.empty() ? "" : ", ") + candidate.string();
+  }
+  throw InputError("no model: give --model or set STYLEVR_MODEL", "looked for " + looked);
+}
+
 CLI::Validator positive_number(double upper) { return bounded(0.0, true, upper); }
 CLI::Validator number_in(double lower, double upper) { return bounded(lower, false, upper); }
 
@@ -69,6 +88,9 @@ Tool::Tool(std::string name, const std::string& description, Takes takes)
         ->check(CLI::IsMember({"json", "npz", "npy"}));
   }
   if (takes.seed) app.add_option("--seed", options.seed, "Seed of the random choices")->capture_default_str();
+  if (takes.model)
+    app.add_option("-m,--model", options.model,
+                   "Model file; default $STYLEVR_MODEL, else the default model");
   app.add_flag("-q,--quiet", options.quiet, "No log lines on standard error");
 }
 
@@ -103,15 +125,14 @@ void Tool::log(const std::string& message) const {
   if (!options.quiet) std::cerr << name_ << ": " << message << "\n";
 }
 
-Motion Tool::read_motion() const {
-  const std::string where = options.input == "-" ? "stdin" : options.input;
-  return stream::decode(read_input(options.input), where);
-}
+std::string Tool::input_name() const { return options.input == "-" ? "stdin" : options.input; }
 
-stream::Encoding Tool::output_encoding() const {
+Motion Tool::read_motion() const { return stream::decode(read_input(options.input), input_name()); }
+
+stream::Encoding Tool::output_encoding(const std::string& path) const {
   std::string format = options.format;
   if (format.empty()) {
-    const std::string& out = options.output;
+    const std::string& out = path.empty() ? options.output : path;
     auto ends_with = [&](const char* suffix) {
       const std::string s(suffix);
       return out.size() >= s.size() && out.compare(out.size() - s.size(), s.size(), s) == 0;
@@ -122,9 +143,15 @@ stream::Encoding Tool::output_encoding() const {
                                                                    : stream::Encoding::json;
 }
 
-void Tool::write_motion(const Motion& motion) const {
-  const stream::Encoding encoding = output_encoding();
-  write_output(options.output, stream::encode(motion, encoding), encoding != stream::Encoding::json);
+LoadedModel Tool::load_model() const {
+  const std::string path = find_model(options.model);
+  return model_file::decode(read_input(path), path);
+}
+
+void Tool::write_motion(const Motion& motion, const std::string& path) const {
+  const stream::Encoding encoding = output_encoding(path);
+  write_output(path.empty() ? options.output : path, stream::encode(motion, encoding),
+               encoding != stream::Encoding::json);
 }
 
 }  // namespace svr::cli

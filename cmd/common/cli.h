@@ -19,6 +19,7 @@
 #include <string>
 
 #include "core/motion.h"
+#include "formats/model_file.h"
 #include "formats/motion_stream.h"
 
 namespace svr::cli {
@@ -31,6 +32,7 @@ struct CommonOptions {
   std::string format;  // json, npz, npy; empty: from the output's extension, else json
   bool quiet = false;
   std::uint64_t seed = 0;
+  std::string model;   // empty: $STYLEVR_MODEL, else the default model (see find_model)
 };
 
 // Which of the common options a tool takes (-h, --version and -q always).
@@ -39,7 +41,14 @@ struct Takes {
   bool output = true;
   bool format = true;
   bool seed = false;
+  bool model = false;
 };
+
+// The model file a tool uses: --model, else $STYLEVR_MODEL, else the default model
+// installed beside the binary (BINDIR/../share/stylevr/models/default.npz) or, in a build
+// tree, the repository's examples/models/default.npz. Throws InputError naming where it
+// looked when there is none.
+std::string find_model(const std::string& option);
 
 // Option checks with messages that quote the value and say the accepted form.
 CLI::Validator positive_number(double upper);  // 0 < value <= upper
@@ -55,11 +64,15 @@ class Tool {
   // A line on stderr unless --quiet: "TOOL: message".
   void log(const std::string& message) const;
 
-  // The motion stream from --input (or stdin).
+  // The motion stream from --input (or stdin), and the input's name for messages.
   Motion read_motion() const;
-  // Writes the motion to --output in the chosen encoding, atomically.
-  void write_motion(const Motion& motion) const;
-  stream::Encoding output_encoding() const;
+  std::string input_name() const;
+  // Writes the motion atomically to `path` (default --output), in the encoding of --format
+  // or else of the path's extension.
+  void write_motion(const Motion& motion, const std::string& path = {}) const;
+  stream::Encoding output_encoding(const std::string& path = {}) const;
+  // The model of find_model(--model), loaded and checked.
+  LoadedModel load_model() const;
 
   const std::string& name() const { return name_; }
 

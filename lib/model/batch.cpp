@@ -11,7 +11,8 @@ Normalisation normalisation_of(const Dataset& dataset) {
 }
 
 Batch make_batch(const Dataset& dataset, const Normalisation& n, const std::vector<int>& windows,
-                 int window_length, const FlowConfig& config, float context_dropout, std::mt19937_64* generator) {
+                 int window_length, const FlowConfig& config, const ContextCorruption& corruption,
+                 std::mt19937_64* generator) {
   const int tau = config.context_frames, pose = config.pose_size, disp = config.displacement_size;
   const int modelled = window_length - tau;
   if (modelled < 1)
@@ -25,7 +26,8 @@ Batch make_batch(const Dataset& dataset, const Normalisation& n, const std::vect
   batch.weight = Eigen::VectorXf::Zero(rows);
   batch.pair_weight = Eigen::VectorXf::Zero(std::max<Eigen::Index>(rows - 1, 0));
   batch.input.styles.resize(static_cast<size_t>(rows));
-  std::bernoulli_distribution dropout(context_dropout);
+  std::bernoulli_distribution dropout(corruption.dropout);
+  std::normal_distribution<float> noise(0.0f, 1.0f);
   const Eigen::VectorXf pose_mean = n.mean.head(pose), pose_std = n.std.head(pose);
   const Eigen::VectorXf disp_mean = n.mean.segment(pose, disp), disp_std = n.std.segment(pose, disp);
   auto pose_row = [&](long frame) -> Eigen::RowVectorXf {
@@ -48,14 +50,17 @@ Batch make_batch(const Dataset& dataset, const Normalisation& n, const std::vect
       batch.weight(row) = real ? 1.0f : 0.0f;
       if (m + 1 < modelled) batch.pair_weight(row) = tau + m + 1 < window.length ? 1.0f : 0.0f;
       batch.x.row(row) = pose_row(first + t);
-      const bool drop = generator && context_dropout > 0.0f && dropout(*generator);
+      const bool drop = generator && corruption.dropout > 0.0f && dropout(*generator);
       for (int k = 0; k < tau; ++k)
-        if (!drop) condition.row(row).segment(k * pose, pose) = pose_row(first + t - tau + k);
+        if (!drop) condition.row(row).segment(config.pose_column(k), pose) = pose_row(first + t - tau + k);
+      if (generator && corruption.noise > 0.0f) {
+        const float level = corruption.noise * std::uniform_real_distribution<float>()(*generator);
+        for (int i = 0; i < tau * pose; ++i) condition(row, config.pose_column(0) + i) += level * noise(*generator);
+      }
       for (int k = 0; k <= tau; ++k)
-        condition.row(row).segment(tau * pose + k * disp, disp) = disp_row(first + t - tau + k);
-      const int labels = tau * pose + (tau + 1) * disp;
-      condition(row, labels + clip.style) = 1.0f;
-      condition(row, labels + config.num_styles + clip.content) = 1.0f;
+        condition.row(row).segment(config.displacement_column(k), disp) = disp_row(first + t - tau + k);
+      condition(row, config.style_column(clip.style)) = 1.0f;
+      condition(row, config.content_column(clip.content)) = 1.0f;
       batch.input.styles[static_cast<size_t>(row)] = clip.style;
     }
   }

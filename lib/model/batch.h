@@ -27,10 +27,20 @@ struct Batch {
   Eigen::VectorXf pair_weight;   // rows - 1: 1 where rows i and i + 1 are consecutive real frames
 };
 
-// Builds the rows of the given windows, all cut or padded to `window_length` frames.
-// context_dropout: the probability that the context poses of a row are replaced by the
-// mean pose (0 in the normalised units), against exposure bias at generation time.
+// Corruption of the context poses in training, against exposure bias: generation feeds the
+// model its own poses, which stray from the data's. Both are off by default.
+struct ContextCorruption {
+  float dropout = 0.0f;  // probability that a row's context poses become the mean pose (0)
+  // Gaussian noise on the context pose values, its standard deviation drawn for each row
+  // uniformly from 0 to this: the model learns to follow a clean context closely and to
+  // pull a strayed one back.
+  float noise = 0.0f;
+};
+
+// Builds the rows of the given windows, all cut or padded to `window_length` frames; the
+// corruption draws from `generator` (none without one).
 Batch make_batch(const Dataset& dataset, const Normalisation& normalisation, const std::vector<int>& windows,
-                 int window_length, const FlowConfig& config, float context_dropout, std::mt19937_64* generator);
+                 int window_length, const FlowConfig& config, const ContextCorruption& corruption = {},
+                 std::mt19937_64* generator = nullptr);
 
 }  // namespace svr

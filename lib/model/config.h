@@ -55,9 +55,13 @@ struct FlowConfig {
   int upper_size() const { return pose_size - lower_size(); }  // 32: the half it transforms
   int head_width() const { return model_width / num_heads; }
   // Context values per frame: tau poses, tau + 1 displacements, style and content one-hots.
-  int condition_size() const {
-    return context_frames * pose_size + (context_frames + 1) * displacement_size + num_styles + num_contents;
-  }
+  // Their columns: pose x_{t-tau+k} (k < tau), then displacement d_{t-tau+k} (k <= tau),
+  // then the one-hots.
+  int condition_size() const { return content_column(num_contents); }
+  int pose_column(int k) const { return k * pose_size; }
+  int displacement_column(int k) const { return context_frames * pose_size + k * displacement_size; }
+  int style_column(int s) const { return displacement_column(context_frames + 1) + s; }
+  int content_column(int c) const { return style_column(num_styles) + c; }
   // Throws UsageError when the sizes do not fit together.
   void validate() const;
 };

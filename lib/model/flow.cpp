@@ -78,13 +78,17 @@ ad::Matrix Flow::inverse_next(const ad::Matrix& z, const ad::Matrix& condition,
   const ad::Matrix code = context_code(input).value();
   const std::vector<Eigen::Index> classes = actnorm_classes(input);
   state.steps.resize(steps_.size());
+  if (state.inverses.empty()) {  // the parameters are fixed during generation
+    for (const Step& step : steps_) state.inverses.push_back(step.linear->inverse_matrix());
+    if (linear_step_) state.inverses.push_back(linear_step_->inverse_whitening());
+  }
   ad::Var h = ad::constant(z);
   for (size_t k = steps_.size(); k-- > 0;) {
     h = ad::constant(steps_[k].coupling->inverse_next(h.value(), code, state.steps[k]));
-    h = steps_[k].linear->inverse(h);
+    h = steps_[k].linear->inverse(h, &state.inverses[k]);
     h = steps_[k].actnorm->inverse(h, classes);
   }
-  if (linear_step_) h = linear_step_->inverse(h, input.condition);
+  if (linear_step_) h = linear_step_->inverse(h, input.condition, &state.inverses.back());
   return h.value();
 }
 

@@ -47,6 +47,7 @@ class Flow {
   // sequences at their last frame; the state holds the attention caches.
   struct GenerationState {
     std::vector<AttentionCache> steps;
+    std::vector<ad::Matrix> inverses;  // of each step's 1x1 map, then of the linear step's M
   };
   ad::Matrix inverse_next(const ad::Matrix& z, const ad::Matrix& condition, const std::vector<Eigen::Index>& styles,
                           GenerationState& state) const;

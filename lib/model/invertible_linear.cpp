@@ -54,7 +54,14 @@ ad::Var InvertibleLinear::forward(const ad::Var& x, ad::Var& log_det) const {
   return ad::matmul(x, weight());
 }
 
-ad::Var InvertibleLinear::inverse(const ad::Var& y) const { return ad::matmul(y, ad::inverse(weight())); }
+ad::Var InvertibleLinear::inverse(const ad::Var& y, const ad::Matrix* inverse_matrix) const {
+  return ad::matmul(y, inverse_matrix ? ad::constant(*inverse_matrix) : ad::inverse(weight()));
+}
+
+ad::Matrix InvertibleLinear::inverse_matrix() const {
+  ad::NoGradGuard no_grad;
+  return ad::inverse(weight()).value();
+}
 
 ad::Matrix InvertibleLinear::matrix() const {
   ad::NoGradGuard no_grad;

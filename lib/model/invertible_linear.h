@@ -14,9 +14,11 @@ class InvertibleLinear {
   InvertibleLinear(ParameterSet& parameters, const std::string& prefix, int size, std::uint64_t seed);
 
   ad::Var forward(const ad::Var& x, ad::Var& log_det) const;  // log_det: rows x 1
-  ad::Var inverse(const ad::Var& y) const;
-  // W itself, for initialisation of what follows.
+  // `inverse_matrix`, when given, is W^-1 computed before (generation reuses it per frame).
+  ad::Var inverse(const ad::Var& y, const ad::Matrix* inverse_matrix = nullptr) const;
+  // W itself, for initialisation of what follows, and its inverse.
   ad::Matrix matrix() const;
+  ad::Matrix inverse_matrix() const;
 
  private:
   ad::Var weight() const;

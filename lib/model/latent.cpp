@@ -33,15 +33,30 @@ ad::Var Latent::log_density(const ad::Var& z, const std::vector<Eigen::Index>& s
 ad::Matrix Latent::sample(const std::vector<Eigen::Index>& styles, float temperature,
                           std::mt19937_64& generator) const {
   std::normal_distribution<float> normal;
-  std::chi_squared_distribution<float> chi_squared(nu_);
   ad::Matrix z(static_cast<Eigen::Index>(styles.size()), means_.cols());
   for (Eigen::Index i = 0; i < z.rows(); ++i) {
-    // Student's t: a Gaussian divided by sqrt(u / nu), u ~ chi-square(nu).
-    const float spread = kind_ == LatentKind::student_t_mixture ? std::sqrt(nu_ / chi_squared(generator)) : 1.0f;
-    for (Eigen::Index k = 0; k < z.cols(); ++k)
-      z(i, k) = means_(styles[static_cast<size_t>(i)], k) + temperature * spread * normal(generator);
+    const ad::Matrix e = ad::Matrix::NullaryExpr(1, means_.cols(), [&] { return normal(generator); });
+    z.row(i) = draw(styles[static_cast<size_t>(i)], e, temperature, generator);
   }
   return z;
+}
+
+ad::Matrix Latent::draw(Eigen::Index style, const ad::Matrix& normal, float temperature,
+                        std::mt19937_64& generator) const {
+  // Student's t: a Gaussian divided by sqrt(u / nu), u ~ chi-square(nu).
+  std::chi_squared_distribution<float> chi_squared(nu_);
+  const float spread = kind_ == LatentKind::student_t_mixture ? std::sqrt(nu_ / chi_squared(generator)) : 1.0f;
+  return means_.row(style) + (temperature * spread) * normal;
+}
+
+LatentSequence::LatentSequence(const Latent& latent, float correlation, std::mt19937_64 generator)
+    : latent_(latent), correlation_(correlation), generator_(generator) {}
+
+ad::Matrix LatentSequence::next(Eigen::Index style, float temperature) {
+  std::normal_distribution<float> normal;
+  const ad::Matrix fresh = ad::Matrix::NullaryExpr(1, latent_.means().cols(), [&] { return normal(generator_); });
+  normal_ = normal_.size() ? correlation_ * normal_ + std::sqrt(1.0f - correlation_ * correlation_) * fresh : fresh;
+  return latent_.draw(style, normal_, temperature, generator_);
 }
 
 }  // namespace svr

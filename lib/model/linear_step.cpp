@@ -26,9 +26,15 @@ ad::Var LinearStep::forward(const ad::Var& x, const ad::Var& condition, ad::Var&
   return ad::matmul(ad::sub(x, prediction), whitening());
 }
 
-ad::Var LinearStep::inverse(const ad::Var& y, const ad::Var& condition) const {
+ad::Var LinearStep::inverse(const ad::Var& y, const ad::Var& condition, const ad::Matrix* inverse_whitening) const {
   const ad::Var prediction = ad::add_row(ad::matmul(condition, weight_), bias_);
-  return ad::add(ad::matmul(y, ad::inverse(whitening())), prediction);
+  return ad::add(ad::matmul(y, inverse_whitening ? ad::constant(*inverse_whitening) : ad::inverse(whitening())),
+                 prediction);
+}
+
+ad::Matrix LinearStep::inverse_whitening() const {
+  ad::NoGradGuard no_grad;
+  return ad::inverse(whitening()).value();
 }
 
 void LinearStep::initialize(const ad::Matrix& x, const ad::Matrix& condition, double ridge) {

@@ -13,7 +13,9 @@ class LinearStep {
   LinearStep(ParameterSet& parameters, const std::string& prefix, int size, int condition_size);
 
   ad::Var forward(const ad::Var& x, const ad::Var& condition, ad::Var& log_det) const;
-  ad::Var inverse(const ad::Var& y, const ad::Var& condition) const;
+  // `inverse_whitening`, when given, is M^-1 computed before (generation reuses it).
+  ad::Var inverse(const ad::Var& y, const ad::Var& condition, const ad::Matrix* inverse_whitening = nullptr) const;
+  ad::Matrix inverse_whitening() const;
 
   // Fits A, a and M to rows of x and their conditions; `ridge` regularises A.
   void initialize(const ad::Matrix& x, const ad::Matrix& condition, double ridge);

@@ -43,11 +43,13 @@ std::vector<int> Trainer::next_windows() {
 }
 
 void Trainer::initialize() {
-  // Up to about 2,000 training windows, evenly spread: enough rows for the linear fit.
+  // Up to about 2,000 training windows, evenly spread: enough rows for the linear fit, with
+  // their contexts corrupted as in the steps, which regularises the fit the same way.
   std::vector<int> windows;
   const size_t stride = std::max<size_t>(1, train_windows_.size() / 2000);
   for (size_t i = 0; i < train_windows_.size(); i += stride) windows.push_back(train_windows_[i]);
-  const Batch batch = make_batch(dataset_, normalisation_, windows, options_.window_length, flow_.config(), 0.0f, nullptr);
+  const Batch batch =
+      make_batch(dataset_, normalisation_, windows, options_.window_length, flow_.config(), options_.context, &sampler_);
   // Padding rows repeat real frames; leave them out of the fit.
   std::vector<Eigen::Index> real;
   for (Eigen::Index i = 0; i < batch.weight.size(); ++i)
@@ -98,7 +100,7 @@ StepLosses Trainer::step() {
     const size_t begin = t * per_thread, end = std::min(windows.size(), begin + per_thread);
     const std::vector<int> part(windows.begin() + begin, windows.begin() + end);
     batches.push_back(make_batch(dataset_, normalisation_, part, options_.window_length, flow_.config(),
-                                 options_.context_dropout, &sampler_));
+                                 options_.context, &sampler_));
     noise_seeds.push_back(sampler_());
   }
   // Each part's loss is a mean over its own frames: weight the parts by their frames.
@@ -154,7 +156,7 @@ double Trainer::evaluate_nll(bool train, int max_windows) const {
   std::vector<int> chunk;
   auto flush = [&] {
     if (chunk.empty()) return;
-    const Batch batch = make_batch(dataset_, normalisation_, chunk, options_.window_length, flow_.config(), 0.0f, nullptr);
+    const Batch batch = make_batch(dataset_, normalisation_, chunk, options_.window_length, flow_.config());
     const ad::Matrix nll = flow_.negative_log_likelihood(ad::constant(batch.x), batch.input).value();
     sum += batch.weight.dot(Eigen::Map<const Eigen::VectorXf>(nll.data(), nll.rows()));
     frames += batch.weight.sum();

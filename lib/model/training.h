@@ -26,7 +26,7 @@ struct TrainOptions {
   // The linear step starts at its least-squares fit: a smaller rate keeps it near there.
   float linear_step_rate = 0.1f;
   float continuity_weight = 24.0f;
-  float context_dropout = 0.0f;
+  ContextCorruption context;      // in the steps and the linear step's fit
   int threads = 2;
   std::uint64_t seed = 1;
 };

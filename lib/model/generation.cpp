@@ -1,0 +1,87 @@
+#include "model/generation.h"
+
+#include "core/error.h"
+
+namespace svr {
+
+namespace {
+
+// Rows of raw values (pose or displacement channels at `offset`) in normalised units.
+ad::Matrix normalised(const Eigen::MatrixXf& raw, const Normalisation& n, int offset) {
+  const Eigen::Index width = raw.cols();
+  return (raw.rowwise() - n.mean.segment(offset, width).transpose())
+      .array()
+      .rowwise() / n.std.segment(offset, width).transpose().array();
+}
+
+void write_labels(ad::Matrix& condition, Eigen::Index row, const FlowConfig& config, Eigen::Index style,
+                  Eigen::Index content) {
+  if (style < 0 || style >= config.num_styles || content < 0 || content >= config.num_contents)
+    throw InputError("label index out of the model's range");
+  condition(row, config.style_column(static_cast<int>(style))) = 1.0f;
+  condition(row, config.content_column(static_cast<int>(content))) = 1.0f;
+}
+
+}  // namespace
+
+Generator::Generator(const Flow& flow, const Normalisation& normalisation, int sequences)
+    : flow_(flow), normalisation_(normalisation) {
+  const FlowConfig& c = flow.config();
+  poses_ = ad::Matrix::Zero(sequences, c.context_frames * c.pose_size);
+  displacements_ = normalised(Eigen::MatrixXf::Zero(sequences, c.displacement_size), normalisation, c.pose_size)
+                       .replicate(1, c.context_frames);
+}
+
+Eigen::MatrixXf Generator::next(const ad::Matrix& z, const FrameControl& control) {
+  const FlowConfig& c = flow_.config();
+  const Eigen::Index rows = poses_.rows();
+  if (z.rows() != rows || control.displacement.rows() != rows || control.styles.size() != size_t(rows) ||
+      control.contents.size() != size_t(rows))
+    throw InputError("generation: the latents and controls do not have one row per sequence");
+  const int tau = c.context_frames, pose = c.pose_size, disp = c.displacement_size;
+  const ad::Matrix d = normalised(control.displacement, normalisation_, pose);
+  ad::Matrix condition = ad::Matrix::Zero(rows, c.condition_size());
+  condition.middleCols(c.pose_column(0), tau * pose) = poses_;
+  condition.middleCols(c.displacement_column(0), tau * disp) = displacements_;
+  condition.middleCols(c.displacement_column(tau), disp) = d;
+  for (Eigen::Index r = 0; r < rows; ++r)
+    write_labels(condition, r, c, control.styles[size_t(r)], control.contents[size_t(r)]);
+  const ad::Matrix x = flow_.inverse_next(z, condition, control.styles, state_);
+  // Slide the context by one frame.
+  if (tau > 0) {
+    poses_.leftCols((tau - 1) * pose) = poses_.rightCols((tau - 1) * pose).eval();
+    poses_.rightCols(pose) = x;
+    displacements_.leftCols((tau - 1) * disp) = displacements_.rightCols((tau - 1) * disp).eval();
+    displacements_.rightCols(disp) = d;
+  }
+  return (x.array().rowwise() * normalisation_.std.head(pose).transpose().array()).rowwise() +
+         normalisation_.mean.head(pose).transpose().array();
+}
+
+ad::Matrix encode_clip(const Flow& flow, const Normalisation& normalisation, const Eigen::MatrixXf& poses,
+                       const Eigen::MatrixXf& displacements, const std::vector<Eigen::Index>& styles,
+                       const std::vector<Eigen::Index>& contents) {
+  const FlowConfig& c = flow.config();
+  const Eigen::Index frames = poses.rows();
+  if (frames < 1 || displacements.rows() != frames || styles.size() != size_t(frames) ||
+      contents.size() != size_t(frames))
+    throw InputError("encoding: poses, displacements and labels need one row per frame");
+  const int tau = c.context_frames, pose = c.pose_size, disp = c.displacement_size;
+  const ad::Matrix x = normalised(poses, normalisation, 0);
+  const ad::Matrix d = normalised(displacements, normalisation, pose);
+  const ad::Matrix still = normalised(Eigen::MatrixXf::Zero(1, disp), normalisation, pose);
+  ad::Matrix condition = ad::Matrix::Zero(frames, c.condition_size());
+  for (Eigen::Index t = 0; t < frames; ++t) {
+    for (int k = 0; k <= tau; ++k) {
+      const Eigen::Index f = t - tau + k;
+      if (k < tau) condition.row(t).segment(c.pose_column(k), pose) = x.row(std::max<Eigen::Index>(f, 0));
+      condition.row(t).segment(c.displacement_column(k), disp) = f >= 0 ? d.row(f) : still.row(0);
+    }
+    write_labels(condition, t, c, styles[size_t(t)], contents[size_t(t)]);
+  }
+  ad::NoGradGuard no_grad;
+  const FlowInput input{{1, static_cast<int>(frames)}, ad::constant(condition), styles};
+  return flow.forward(ad::constant(x), input).z.value();
+}
+
+}  // namespace svr

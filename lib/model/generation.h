@@ -1,0 +1,47 @@
+// Running a trained flow: autoregressive generation (paper eq. 15) and the encoding half of
+// style transfer (eq. 13). Poses here are root-local (kinematics/root_frame.h), 63 values
+// in metres; displacements (dx, dz, dyaw) in metres and radians; the flow sees both
+// normalised by the model's statistics.
+#pragma once
+
+#include <vector>
+
+#include "model/batch.h"
+
+namespace svr {
+
+// One frame of a batch of sequences: a row each.
+struct FrameControl {
+  Eigen::MatrixXf displacement;      // rows x 3: d_t of this frame
+  std::vector<Eigen::Index> styles;  // the model's label indices
+  std::vector<Eigen::Index> contents;
+};
+
+// Frame-by-frame generation of several sequences at once (they share the matrix products):
+// each new pose is the inverse flow of its latent under the context of the poses generated
+// before it and the displacements up to its own. The context starts as tau mean poses
+// standing still (zero displacements); callers that want a settled start generate a few
+// frames first and drop them. Cost and memory per frame do not grow with the frame count.
+class Generator {
+ public:
+  Generator(const Flow& flow, const Normalisation& normalisation, int sequences);
+
+  int sequences() const { return static_cast<int>(poses_.rows()); }
+  // The next pose of every sequence (rows x 63) from its latent (rows x 63).
+  Eigen::MatrixXf next(const ad::Matrix& z, const FrameControl& control);
+
+ private:
+  const Flow& flow_;
+  Normalisation normalisation_;
+  ad::Matrix poses_;          // rows x tau*63: the last tau poses, normalised, oldest first
+  ad::Matrix displacements_;  // rows x tau*3: the last tau displacements, normalised
+  Flow::GenerationState state_;
+};
+
+// The latent of every frame of one clip under its own context (teacher forcing): frames x
+// 63. The first tau frames see a context padded with the clip's first pose standing still.
+ad::Matrix encode_clip(const Flow& flow, const Normalisation& normalisation, const Eigen::MatrixXf& poses,
+                       const Eigen::MatrixXf& displacements, const std::vector<Eigen::Index>& styles,
+                       const std::vector<Eigen::Index>& contents);
+
+}  // namespace svr

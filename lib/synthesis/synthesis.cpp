@@ -1,0 +1,123 @@
+#include "synthesis/synthesis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "core/conventions.h"
+#include "core/error.h"
+#include "kinematics/clip.h"
+#include "model/generation.h"
+
+namespace svr {
+
+namespace {
+
+std::string quoted_list(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& name : names) out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
+void check_fps(const Motion& motion, const std::string& what) {
+  if (std::abs(motion.fps - kModelFps) > 1e-6 * kModelFps)
+    throw InputError(what + " is at " + std::to_string(motion.fps) + " fps; the model works at " +
+                     std::to_string(static_cast<int>(kModelFps)) + " fps");
+}
+
+// World motion from generated root-local poses along a root trajectory.
+Motion to_world_motion(const Poses& local, const Poses& root, double fps) {
+  Clip clip;
+  clip.fps = fps;
+  clip.root = root;
+  clip.local = local;
+  clip.world = to_world_poses(local, root);
+  clip.displacements = displacements_from_root(root);
+  clip.contacts = detect_contacts(clip.world, fps);
+  return to_motion(clip);
+}
+
+LabelTrack track_of(const std::vector<Eigen::Index>& indices, const std::vector<std::string>& names) {
+  LabelTrack track;
+  track.names = names;
+  for (Eigen::Index i : indices) track.index.push_back(static_cast<int>(i));
+  return track;
+}
+
+}  // namespace
+
+std::vector<Eigen::Index> label_indices(const LabelTrack& track, const std::vector<std::string>& model_names,
+                                        const std::string& kind, const std::string& override_name) {
+  auto find = [&](const std::string& name) -> Eigen::Index {
+    const auto it = std::find(model_names.begin(), model_names.end(), name);
+    if (it == model_names.end())
+      throw InputError("unknown " + kind + " '" + name + "'; the model's are " + quoted_list(model_names));
+    return it - model_names.begin();
+  };
+  if (!override_name.empty()) return std::vector<Eigen::Index>(track.index.size(), find(override_name));
+  std::vector<Eigen::Index> mapped(track.names.size(), -1);
+  std::vector<Eigen::Index> out;
+  out.reserve(track.index.size());
+  for (int i : track.index) {
+    if (mapped[size_t(i)] < 0) mapped[size_t(i)] = find(track.names[size_t(i)]);
+    out.push_back(mapped[size_t(i)]);
+  }
+  return out;
+}
+
+std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& control, const SampleOptions& options) {
+  const Flow& flow = *model.flow;
+  const FlowConfig& config = flow.config();
+  check_fps(control, "the control stream");
+  const int frames = control.num_frames();
+  if (frames < 1 || control.displacements.rows() != frames) throw InputError("the control stream has no displacements");
+  if (!control.content) throw InputError("the control stream has no content labels");
+  if (!control.style && options.style.empty()) throw InputError("the control stream has no style labels");
+  if (options.takes < 1) throw UsageError("the number of takes must be at least 1");
+  const LabelTrack style_track = control.style ? *control.style : LabelTrack::constant(options.style, frames);
+  const std::vector<Eigen::Index> styles =
+      label_indices(style_track, model.info.style_names, "style", options.style);
+  const std::vector<Eigen::Index> contents = label_indices(*control.content, model.info.content_names, "content");
+
+  const int takes = options.takes;
+  std::vector<LatentSequence> latents;
+  for (int k = 0; k < takes; ++k) {
+    std::seed_seq seq{static_cast<std::uint32_t>(options.seed), static_cast<std::uint32_t>(options.seed >> 32),
+                      static_cast<std::uint32_t>(k)};
+    latents.emplace_back(flow.latent(), options.latent_correlation, std::mt19937_64(seq));
+  }
+  Generator generator(flow, model.info.normalisation, takes);
+  FrameControl frame{Eigen::MatrixXf(takes, config.displacement_size), {}, {}};
+  ad::Matrix z(takes, config.pose_size);
+  auto step = [&](int t) {
+    frame.displacement.rowwise() = control.displacements.row(t);
+    frame.styles.assign(size_t(takes), styles[size_t(t)]);
+    frame.contents.assign(size_t(takes), contents[size_t(t)]);
+    for (int k = 0; k < takes; ++k)
+      z.row(k) = latents[size_t(k)].next(styles[size_t(t)], options.temperature);
+    return generator.next(z, frame);
+  };
+  const int warmup = options.warmup_frames < 0 ? config.context_frames : options.warmup_frames;
+  for (int w = 0; w < warmup; ++w) step(std::min(1, frames - 1));
+
+  std::vector<Poses> local(size_t(takes), Poses(frames, config.pose_size));
+  for (int t = 0; t < frames; ++t) {
+    const Eigen::MatrixXf poses = step(t);
+    if (!poses.allFinite()) throw InputError("generation failed: non-finite pose at frame " + std::to_string(t));
+    for (int k = 0; k < takes; ++k) local[size_t(k)].row(t) = poses.row(k).cast<double>();
+  }
+  const Poses root = control.root.rows() == frames
+                         ? Poses(control.root.cast<double>())
+                         : root_from_displacements(control.displacements.cast<double>(), Eigen::Vector3d::Zero());
+  std::vector<Motion> out;
+  for (int k = 0; k < takes; ++k) {
+    Motion motion = to_world_motion(local[size_t(k)], root, control.fps);
+    motion.style = track_of(styles, model.info.style_names);
+    motion.content = track_of(contents, model.info.content_names);
+    motion.metadata = control.metadata;
+    out.push_back(std::move(motion));
+  }
+  return out;
+}
+
+}  // namespace svr

@@ -1,0 +1,38 @@
+// The paper's two tasks over motion streams (core/motion.h) with a loaded model
+// (formats/model_file.h): stylized generation along given displacements (eq. 15) and style
+// transfer from one clip to another (eqs. 13-14). Both give the 21-joint world positions
+// along the root trajectory, with the labels the model used, and foot contacts detected
+// on the result.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "formats/model_file.h"
+
+namespace svr {
+
+// The model's index of each frame's label; throws InputError naming the unknown label and
+// listing the model's. A non-empty `override_name` labels every frame with it.
+std::vector<Eigen::Index> label_indices(const LabelTrack& track, const std::vector<std::string>& model_names,
+                                        const std::string& kind, const std::string& override_name = {});
+
+struct SampleOptions {
+  float temperature = 1.0f;  // spread of the latents around their style's mean
+  float latent_correlation = 0.0f;  // of consecutive frames' latents (model/latent.h)
+  std::uint64_t seed = 0;    // take k draws from its own generator, seeded by (seed, k)
+  int takes = 1;             // varied motions for the same control, generated together
+  std::string style;         // non-empty: this style on every frame
+  // Frames generated before the first and dropped, with the first frame's control: they
+  // take the context from the mean pose into the motion. -1: the model's tau.
+  int warmup_frames = -1;
+};
+
+// Stylized generation (eq. 15): z_t from the style's latent component, decoded frame by
+// frame. The control needs fps (the model's), displacements, style and content labels; a
+// root trajectory, when present, places the motion (else it starts at the origin facing
+// +z). One motion per take.
+std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& control, const SampleOptions& options);
+
+}  // namespace svr
