@@ -51,6 +51,9 @@ add_library(svr_kinematics STATIC
   lib/kinematics/augment.cpp
   lib/kinematics/resample.cpp
   lib/kinematics/dataset.cpp
+  lib/kinematics/speed_dictionary.cpp
+  lib/kinematics/velocity_design.cpp
+  lib/kinematics/path.cpp
 )
 target_link_libraries(svr_kinematics PUBLIC svr_core)
 
@@ -82,7 +85,10 @@ add_library(svr_formats STATIC
   formats/dataset_file.cpp
   formats/model_file.cpp
   formats/training_session.cpp
-  formats/synthetic_bvh.cpp)
+  formats/synthetic_bvh.cpp
+  formats/speed_dictionary_file.cpp
+  formats/plan.cpp
+  formats/path_input.cpp)
 target_include_directories(svr_formats PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(svr_formats PUBLIC svr_model PRIVATE ZLIB::ZLIB)
 
@@ -96,7 +102,7 @@ add_library(svr_cli STATIC
 target_link_libraries(svr_cli PUBLIC svr_synthesis CLI11::CLI11)
 target_compile_definitions(svr_cli PUBLIC SVR_VERSION="${PROJECT_VERSION}" SVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-set(SVR_TOOLS bvh-import flow-train flow-sample)
+set(SVR_TOOLS bvh-import flow-train flow-sample flow-transfer velocity-design traj-draw-import)
 foreach(tool IN LISTS SVR_TOOLS)
   string(REPLACE "-" "_" source ${tool})
   add_executable(${tool} cmd/${source}.cpp)
@@ -114,6 +120,7 @@ add_executable(flow-bench tests/bench/flow_bench.cpp)
 target_link_libraries(flow-bench PRIVATE svr_formats)
 
 install(FILES examples/models/default.npz DESTINATION share/stylevr/models)
+install(FILES examples/models/default.speeds.json DESTINATION share/stylevr/models)
 install(FILES man/stylevr-motion.5 DESTINATION share/man/man5)
 install(FILES man/stylevr.7 DESTINATION share/man/man7)
 install(FILES completions/_stylevr DESTINATION share/zsh/vendor-completions)

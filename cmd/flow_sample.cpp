@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   cli::Tool tool("flow-sample", "Generate a stylized motion along the displacements of a control stream.",
                  cli::Takes{.seed = true, .model = true});
   SampleOptions sample;
+  bool stream_frames = false;
   CLI::App& app = tool.app;
   app.add_option("control", tool.options.input, "Control stream; - is standard input")
       ->excludes(app.get_option("--input"));
@@ -26,24 +27,36 @@ int main(int argc, char** argv) {
                  "Frames generated and dropped before the first (they leave the mean pose); default "
                  "the model's context length")
       ->check(CLI::Range(0, 100000));
+  app.add_flag("--stream", stream_frames,
+               "Write each frame to standard output as soon as it is made, one JSON line a frame");
 
   return tool.run(argc, argv, [&] {
     const std::string& output = tool.options.output;
     const size_t slot = output.find("%d");
-    if (sample.takes > 1 && slot == std::string::npos)
+    if (sample.takes > 1 && slot == std::string::npos && !stream_frames)
       throw UsageError("--count " + std::to_string(sample.takes) + " needs an output name with %d");
+    if (stream_frames && output != "-") throw UsageError("--stream writes to standard output only");
     const LoadedModel model = tool.load_model();
+    const std::string model_path = cli::find_model(tool.options.model);
     const Motion control = tool.read_motion();
     stream::require(control, {stream::Field::fps, stream::Field::displacements, stream::Field::content},
                     tool.input_name());
     sample.seed = tool.options.seed;
+    auto describe = [&](Motion& motion, int take) {
+      motion.metadata["flow-sample"] = {
+          {"model", model_path}, {"seed", sample.seed}, {"temperature", sample.temperature}, {"take", take + 1}};
+    };
+    if (stream_frames)
+      sample.on_frame = [&](int frame, int take, const Motion& one) {
+        Motion line = one;
+        describe(line, take);
+        line.metadata["flow-sample"]["frame"] = frame;
+        cli::write_output("-", stream::encode_line(line), false);
+      };
     std::vector<Motion> takes = sample_motions(model, control, sample);
     for (size_t k = 0; k < takes.size(); ++k) {
       Motion& motion = takes[k];
-      motion.metadata["flow-sample"] = {{"model", cli::find_model(tool.options.model)},
-                                        {"seed", sample.seed},
-                                        {"temperature", sample.temperature},
-                                        {"take", k + 1}};
+      describe(motion, static_cast<int>(k));
       tool.write_motion(motion, slot == std::string::npos ? output
                                 : output.substr(0, slot) + std::to_string(k + 1) + output.substr(slot + 2));
     }

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(cli::number_in(0, 1e6));
   app.add_option("--context-dropout", train.context.dropout, "Probability of dropping a frame's context poses")
       ->capture_default_str()->check(cli::number_in(0, 1));
-  app.add_option("--context-noise", train.context.noise, "Noise on the context poses (normalised units)")
+  app.add_option("--context-noise", train.context.noise, "Largest standard deviation of the noise on the context poses (normalised units; each row draws its own from 0 up to it)")
       ->capture_default_str()->check(cli::number_in(0, 10));
   app.add_option("--threads", train.threads, "Threads")->capture_default_str()->check(CLI::Range(1, 64));
   app.add_option("--checkpoint", session.checkpoint, "Checkpoint file, written atomically");

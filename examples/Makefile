@@ -10,7 +10,7 @@ OUT  ?= out
 
 XIA := $(DATA)/mocap_xia
 
-.PHONY: demo default-model ablations clean
+.PHONY: demo default-model speeds ablations clean
 demo: | $(OUT)
 ifneq ($(wildcard $(XIA)/proud_01_000.bvh),)
 	$(BIN)/bvh-import $(XIA)/proud_01_000.bvh -o $(OUT)/proud_walk.json
@@ -34,6 +34,13 @@ default-model: | $(OUT)
 	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
 	$(TRAIN) --checkpoint $(OUT)/default.ckpt.npz $(if $(RESUME),--resume $(OUT)/default.ckpt.npz) \
 	  --log models/default.log.jsonl -o models/default.npz
+
+# The default speed dictionary of velocity-design, committed in models/: speeds, speed
+# changes and turning bounds per style of walk and run, measured from the official Xia
+# training split (velocity-design(1), section SPEED DICTIONARY). A few seconds.
+speeds: | $(OUT)
+	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
+	$(BIN)/velocity-design --build-dictionary $(OUT)/xia-dataset.npz -o models/default.speeds.json
 
 # The paper's latent and actnorm ablations, with the default model's budget.
 ablations: | $(OUT)

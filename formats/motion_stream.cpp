@@ -395,6 +395,12 @@ Motion decode(std::string_view bytes, const std::string& where) {
   return m;
 }
 
+std::string encode_line(const Motion& motion) {
+  std::string out = encode_json(motion);
+  std::erase(out, '\n');  // the encoder's newlines are layout only (strings escape theirs)
+  return out + "\n";
+}
+
 std::string encode(const Motion& motion, Encoding encoding) {
   switch (encoding) {
     case Encoding::json: return encode_json(motion);

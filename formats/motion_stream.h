@@ -20,6 +20,8 @@
 //   "root_translation": [[x, y, z] per frame]          metres
 //   "metadata": {free form, carried through every tool}
 // Units, axes and the yaw sign: core/conventions.h.
+// Path streams (traj-draw-import): "root" alone, no "fps": points evenly spaced along a path,
+// the tangent's heading as yaw; not timed yet (velocity-design times them).
 // NPZ arrays: format (str), version (int32), fps (float64), positions (F,J,3), root (F,3),
 // displacements (F,3), rotations (F,J,4), root_translation (F,3), all float32;
 // skeleton_joints (str, J), skeleton_parents (int32, J), skeleton_offsets (float32, J,3);
@@ -47,6 +49,9 @@ Motion decode(std::string_view bytes, const std::string& where);
 
 // Writes a stream. NPY needs positions.
 std::string encode(const Motion& motion, Encoding encoding);
+// The JSON encoding on one line, with its newline: streaming tools (flow-sample --stream)
+// write one such stream a frame, as JSON lines.
+std::string encode_line(const Motion& motion);
 
 // The fields a tool needs; the error names the missing field and the tool that makes it.
 enum class Field { fps, skeleton, positions, root, displacements, style, content, contacts,

@@ -11,9 +11,13 @@ set(SVR_UNIT_TESTS
   unit/kinematics/resample_test.cpp
   unit/kinematics/augment_test.cpp
   unit/kinematics/dataset_test.cpp
+  unit/kinematics/speed_dictionary_test.cpp
+  unit/kinematics/velocity_design_test.cpp
+  unit/kinematics/path_test.cpp
   unit/model/autodiff_test.cpp
   unit/model/adam_test.cpp
   unit/model/flow_test.cpp
+  unit/model/generation_test.cpp
   unit/model/flow_golden_test.cpp
   unit/formats/npy_test.cpp
   unit/formats/npz_test.cpp
@@ -23,10 +27,14 @@ set(SVR_UNIT_TESTS
   unit/formats/motion_stream_test.cpp
   unit/formats/dataset_file_test.cpp
   unit/formats/model_file_test.cpp
-  unit/formats/training_session_test.cpp)
+  unit/formats/training_session_test.cpp
+  unit/formats/speed_dictionary_file_test.cpp
+  unit/formats/plan_test.cpp
+  unit/formats/path_input_test.cpp
+  unit/synthesis/synthesis_test.cpp)
 
 add_executable(unit_tests ${SVR_UNIT_TESTS})
-target_link_libraries(unit_tests PRIVATE svr_formats GTest::gtest_main ZLIB::ZLIB)
+target_link_libraries(unit_tests PRIVATE svr_synthesis GTest::gtest_main ZLIB::ZLIB)
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(unit_tests PRIVATE
   SVR_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

@@ -44,11 +44,23 @@ struct Takes {
   bool model = false;
 };
 
-// The model file a tool uses: --model, else $STYLEVR_MODEL, else the default model
-// installed beside the binary (BINDIR/../share/stylevr/models/default.npz) or, in a build
-// tree, the repository's examples/models/default.npz. Throws InputError naming where it
-// looked when there is none.
+// A data file a tool uses by default (a model, a speed dictionary): `option` when given,
+// else $environment, else file_name installed beside the binary
+// (BINDIR/../share/stylevr/models/FILE) or, in a build tree, the repository's
+// examples/models/FILE. Throws InputError naming where it looked when there is none.
+struct DefaultFile {
+  std::string what;         // for the message: "model"
+  std::string option;       // "--model"
+  std::string environment;  // "STYLEVR_MODEL"
+  std::string file_name;    // "default.npz"
+};
+std::string find_default_file(const std::string& option, const DefaultFile& file);
+
+// The model file a tool uses: --model, else $STYLEVR_MODEL, else default.npz (above).
 std::string find_model(const std::string& option);
+// The speed dictionary (velocity-design): --speeds, else $STYLEVR_SPEEDS, else
+// default.speeds.json (above).
+std::string find_speeds(const std::string& option);
 
 // Option checks with messages that quote the value and say the accepted form.
 CLI::Validator positive_number(double upper);  // 0 < value <= upper

@@ -25,8 +25,12 @@ struct TrainOptions {
   float final_learning_rate = 5e-5f;
   // The linear step starts at its least-squares fit: a smaller rate keeps it near there.
   float linear_step_rate = 0.1f;
-  float continuity_weight = 24.0f;
-  ContextCorruption context;      // in the steps and the linear step's fit
+  // 24 in the paper, on L_con summed over the 63 channels (1,512 on the mean used here);
+  // 100 keeps generated motion about as smooth as the data at temperature 0.5.
+  float continuity_weight = 100.0f;
+  // In the steps and the linear step's fit. Without noise the autoregression of the fitted
+  // model diverges from its own poses within a second of generation.
+  ContextCorruption context{.dropout = 0.0f, .noise = 0.4f};
   int threads = 2;
   std::uint64_t seed = 1;
 };

@@ -100,17 +100,28 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
   const int warmup = options.warmup_frames < 0 ? config.context_frames : options.warmup_frames;
   for (int w = 0; w < warmup; ++w) step(std::min(1, frames - 1));
 
-  std::vector<Poses> local(size_t(takes), Poses(frames, config.pose_size));
-  for (int t = 0; t < frames; ++t) {
-    const Eigen::MatrixXf poses = step(t);
-    if (!poses.allFinite()) throw InputError("generation failed: non-finite pose at frame " + std::to_string(t));
-    for (int k = 0; k < takes; ++k) local[size_t(k)].row(t) = poses.row(k).cast<double>();
-  }
   const Poses root = control.root.rows() == frames
                          ? Poses(control.root.cast<double>())
                          : root_from_displacements(control.displacements.cast<double>(), Eigen::Vector3d::Zero());
+  std::vector<Poses> local(options.on_frame ? 0 : size_t(takes), Poses(frames, config.pose_size));
+  for (int t = 0; t < frames; ++t) {
+    const Eigen::MatrixXf poses = step(t);
+    if (!poses.allFinite()) throw InputError("generation failed: non-finite pose at frame " + std::to_string(t));
+    for (int k = 0; k < takes && !options.on_frame; ++k) local[size_t(k)].row(t) = poses.row(k).cast<double>();
+    for (int k = 0; k < takes && options.on_frame; ++k) {
+      Motion frame;
+      frame.fps = control.fps;
+      frame.root = root.row(t).cast<float>();
+      frame.positions = to_world_poses(poses.row(k).cast<double>(), root.row(t)).cast<float>();
+      frame.displacements = control.displacements.row(t);
+      frame.style = track_of({styles[size_t(t)]}, model.info.style_names);
+      frame.content = track_of({contents[size_t(t)]}, model.info.content_names);
+      frame.metadata = control.metadata;
+      options.on_frame(t, k, frame);
+    }
+  }
   std::vector<Motion> out;
-  for (int k = 0; k < takes; ++k) {
+  for (int k = 0; k < takes && !options.on_frame; ++k) {
     Motion motion = to_world_motion(local[size_t(k)], root, control.fps);
     motion.style = track_of(styles, model.info.style_names);
     motion.content = track_of(contents, model.info.content_names);
@@ -118,6 +129,59 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
     out.push_back(std::move(motion));
   }
   return out;
+}
+
+Motion transfer_style(const LoadedModel& model, const Motion& content, const Motion& style,
+                      const TransferOptions& options) {
+  const Flow& flow = *model.flow;
+  const FlowConfig& config = flow.config();
+  check_fps(content, "the content clip");
+  check_fps(style, "the style clip");
+  for (const Motion* clip : {&content, &style}) {
+    const char* which = clip == &content ? "the content clip" : "the style clip";
+    if (clip->num_frames() < 1 || clip->positions.rows() != clip->num_frames() || clip->root.rows() != clip->num_frames())
+      throw InputError(std::string(which) + " needs positions and a root trajectory");
+    if (clip->positions.cols() != config.pose_size)
+      throw InputError(std::string(which) + " does not have the model's 21 joints");
+    if (!clip->style || !clip->content) throw InputError(std::string(which) + " has no style and content labels");
+  }
+  // Encode the style clip under its own context.
+  const Poses style_root = style.root.cast<double>();
+  const Eigen::MatrixXf style_local = to_local_poses(style.positions.cast<double>(), style_root).cast<float>();
+  const Eigen::MatrixXf style_displacements = displacements_from_root(style_root).cast<float>();
+  const std::vector<Eigen::Index> style_labels = label_indices(*style.style, model.info.style_names, "style");
+  const ad::Matrix latents =
+      encode_clip(flow, model.info.normalisation, style_local, style_displacements, style_labels,
+                  label_indices(*style.content, model.info.content_names, "content"));
+  // Decode along the content clip.
+  const int frames = content.num_frames();
+  const Poses root = content.root.cast<double>();
+  const Poses displacements = displacements_from_root(root);
+  const std::vector<Eigen::Index> contents = label_indices(*content.content, model.info.content_names, "content");
+  std::vector<Eigen::Index> styles;
+  Generator generator(flow, model.info.normalisation, 1);
+  FrameControl frame{Eigen::MatrixXf(1, config.displacement_size), {0}, {0}};
+  auto step = [&](int t, Eigen::Index latent_frame) {
+    frame.displacement = displacements.row(t).cast<float>();
+    frame.styles[0] = style_labels[size_t(latent_frame)];
+    frame.contents[0] = contents[size_t(t)];
+    return generator.next(latents.row(latent_frame), frame);
+  };
+  const int warmup = options.warmup_frames < 0 ? config.context_frames : options.warmup_frames;
+  for (int w = 0; w < warmup; ++w) step(std::min(1, frames - 1), 0);
+  Poses local(frames, config.pose_size);
+  for (int t = 0; t < frames; ++t) {
+    const Eigen::Index latent_frame = t % latents.rows();
+    const Eigen::MatrixXf pose = step(t, latent_frame);
+    if (!pose.allFinite()) throw InputError("transfer failed: non-finite pose at frame " + std::to_string(t));
+    local.row(t) = pose.row(0).cast<double>();
+    styles.push_back(style_labels[size_t(latent_frame)]);
+  }
+  Motion motion = to_world_motion(local, root, content.fps);
+  motion.style = track_of(styles, model.info.style_names);
+  motion.content = track_of(contents, model.info.content_names);
+  motion.metadata = content.metadata;
+  return motion;
 }
 
 }  // namespace svr

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,10 @@ struct SampleOptions {
   // Frames generated before the first and dropped, with the first frame's control: they
   // take the context from the mean pose into the motion. -1: the model's tau.
   int warmup_frames = -1;
+  // When set, each frame of each take is handed over as soon as it is made, as a one-frame
+  // motion (fps, positions, root, displacements, labels; no skeleton or contacts, which
+  // need the whole motion), and sample_motions keeps nothing and returns no motion.
+  std::function<void(int frame, int take, const Motion& motion)> on_frame;
 };
 
 // Stylized generation (eq. 15): z_t from the style's latent component, decoded frame by
@@ -34,5 +39,18 @@ struct SampleOptions {
 // root trajectory, when present, places the motion (else it starts at the origin facing
 // +z). One motion per take.
 std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& control, const SampleOptions& options);
+
+struct TransferOptions {
+  int warmup_frames = -1;  // as in SampleOptions, with the style clip's first latent
+};
+
+// Style transfer (eqs. 13-14): the style clip's latents, encoded under its own context and
+// labels, decoded frame by frame along the content clip's displacements with the style
+// clip's style label and the content clip's content label. Frame t takes the style clip's
+// latent of frame t modulo its length: a shorter style clip repeats from its start. Both
+// clips need fps (the model's), positions, root and labels; the result has the content
+// clip's length and root trajectory.
+Motion transfer_style(const LoadedModel& model, const Motion& content, const Motion& style,
+                      const TransferOptions& options);
 
 }  // namespace svr

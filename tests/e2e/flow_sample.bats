@@ -49,17 +49,37 @@ print("ok")' "$CONTROL" motion.npz
   ! cmp -s a.json d.json
 }
 
-@test "--count writes one file a take, each its own, and take k does not depend on the count" {
+@test "--count writes one file a take, each its own; take 1 is the single take's motion" {
+  need_numpy
   run -0 sample "$CONTROL" --seed 1 -n 3 -o 'take-%d.json'
   [[ -f take-1.json && -f take-2.json && -f take-3.json ]] || fail "missing takes: $(ls)"
-  ! cmp -s take-1.json take-2.json
   run -0 sample "$CONTROL" --seed 1 -o one.json
   run -0 jq -e '.metadata["flow-sample"].take == 1' one.json
-  # The take number is in the metadata; the motion of take 1 is the same.
-  run -0 jq -c '.positions' one.json
-  single=$output
-  run -0 jq -c '.positions' take-1.json
-  [[ $output == "$single" ]] || fail "take 1 of three differs from a single take"
+  # Takes are generated together; batching changes only the rounding.
+  run -0 py '
+take = [np.array(json.load(open(f))["positions"]) for f in sys.argv[1:]]
+assert np.abs(take[0] - take[3]).max() < 1e-3, np.abs(take[0] - take[3]).max()
+assert np.abs(take[0] - take[1]).mean() > 1e-3 and np.abs(take[1] - take[2]).mean() > 1e-3
+print("ok")' take-1.json take-2.json take-3.json one.json
+  assert_output ok
+}
+
+@test "--stream writes one JSON line a frame, the same poses as the whole motion" {
+  need_numpy
+  run -0 sample "$CONTROL" --seed 6 -o whole.json
+  "$SVR_BIN/flow-sample" -m "$TINY" "$CONTROL" --seed 6 --stream >lines.jsonl
+  run -0 py '
+whole = json.load(open(sys.argv[1]))
+lines = [json.loads(line) for line in open(sys.argv[2])]
+assert len(lines) == len(whole["positions"]), (len(lines), len(whole["positions"]))
+assert [l["metadata"]["flow-sample"]["frame"] for l in lines] == list(range(len(lines)))
+streamed = np.array([l["positions"][0] for l in lines])
+assert np.abs(streamed - np.array(whole["positions"])).max() < 1e-5
+print("ok")' whole.json lines.jsonl
+  assert_output ok
+  run --separate-stderr sample "$CONTROL" --stream -o file.json
+  assert_failure 2
+  assert_usage_line "--stream" "standard output"
 }
 
 @test "--style overrides the control's labels; an unknown style lists the model's" {

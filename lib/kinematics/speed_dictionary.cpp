@@ -1,0 +1,161 @@
+#include "kinematics/speed_dictionary.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "core/error.h"
+
+namespace svr {
+
+namespace {
+
+// Linear interpolation between order statistics (numpy.percentile's default); q in [0, 1].
+double percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const double at = q * static_cast<double>(values.size() - 1);
+  const size_t below = static_cast<size_t>(std::floor(at));
+  const size_t above = std::min(below + 1, values.size() - 1);
+  return values[below] + (at - static_cast<double>(below)) * (values[above] - values[below]);
+}
+
+std::string shortest(double value) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& name : names) out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
+struct Samples {
+  std::vector<double> clip_speeds, accelerations, lateral, turning;
+  int frames = 0;
+};
+
+}  // namespace
+
+const GaitStatistics* SpeedDictionary::find(const std::string& style, const std::string& content) const {
+  for (const GaitStatistics& e : entries)
+    if (e.style == style && e.content == content) return &e;
+  return nullptr;
+}
+
+std::vector<std::string> SpeedDictionary::styles() const {
+  std::set<std::string> names;
+  for (const GaitStatistics& e : entries) names.insert(e.style);
+  return {names.begin(), names.end()};
+}
+
+std::vector<std::string> SpeedDictionary::contents() const {
+  std::set<std::string> names;
+  for (const GaitStatistics& e : entries) names.insert(e.content);
+  return {names.begin(), names.end()};
+}
+
+void SpeedDictionary::validate() const {
+  if (entries.empty()) throw InputError("the speed dictionary has no entries", "entries");
+  std::set<std::pair<std::string, std::string>> seen;
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const GaitStatistics& e = entries[i];
+    const std::string where = "entries[" + std::to_string(i) + "]";
+    if (e.style.empty() || e.content.empty()) throw InputError("entry has an empty style or content", where);
+    if (!seen.insert({e.style, e.content}).second)
+      throw InputError("(" + e.style + ", " + e.content + ") has more than one entry", where);
+    if (!std::isfinite(e.speed) || !(e.speed > 0.0))
+      throw InputError("speed of (" + e.style + ", " + e.content + ") is " + shortest(e.speed) +
+                           "; expected a positive number",
+                       where + ".speed");
+    const std::pair<const char*, double> bounds[] = {{"acceleration", e.acceleration},
+                                                     {"lateral_acceleration", e.lateral_acceleration},
+                                                     {"turning_rate", e.turning_rate}};
+    for (const auto& [name, value] : bounds)
+      if (!std::isfinite(value) || !(value >= kMinimumRate))
+        throw InputError(std::string(name) + " of (" + e.style + ", " + e.content + ") is " + shortest(value) +
+                             "; expected " + shortest(kMinimumRate) +
+                             " or more (clips that never change speed or never turn cannot time a path)",
+                         where + "." + name);
+    if (!std::isfinite(e.speed_spread) || e.speed_spread < 0.0)
+      throw InputError("speed_spread of (" + e.style + ", " + e.content + ") is " + shortest(e.speed_spread) +
+                           "; expected a number of 0 or more",
+                       where + ".speed_spread");
+    if (!std::isfinite(e.speed_min) || !std::isfinite(e.speed_max) || !(e.speed_min <= e.speed) ||
+        !(e.speed <= e.speed_max))
+      throw InputError("speed_min " + shortest(e.speed_min) + ", speed " + shortest(e.speed) +
+                           " and speed_max " + shortest(e.speed_max) + " of (" + e.style + ", " +
+                           e.content + ") are not in increasing order",
+                       where);
+  }
+}
+
+SpeedDictionary measure_speed_dictionary(const Dataset& dataset, const SpeedDictionaryOptions& options) {
+  if (!(dataset.fps > 0.0)) throw InputError("the dataset has no frame rate");
+  const double fps = dataset.fps;
+  std::map<std::pair<std::string, std::string>, Samples> pairs;
+  for (const DatasetClip& clip : dataset.clips) {
+    const std::string& content = dataset.content_names.at(size_t(clip.content));
+    if (std::find(options.contents.begin(), options.contents.end(), content) == options.contents.end()) continue;
+    if (clip.test && !options.include_test) continue;
+    if (clip.augmentation != Augmentation::none && !options.include_augmented) continue;
+    // Interior frames t in [first, last]; d_0 has no predecessor, so t >= 1.
+    const int first = std::max(1, options.edge_frames), last = clip.num_frames - 1 - options.edge_frames;
+    if (last - first + 1 < std::max(2, options.min_interior_frames)) continue;
+    Samples& s = pairs[{dataset.style_names.at(size_t(clip.style)), content}];
+    double sum = 0.0, previous = 0.0;
+    for (int t = first; t <= last; ++t) {
+      const Eigen::Index row = clip.first_frame + t;
+      const double speed = std::hypot(dataset.displacements(row, 0), dataset.displacements(row, 1)) * fps;
+      const double turning = std::abs(dataset.displacements(row, 2)) * fps;
+      sum += speed;
+      if (t > first) s.accelerations.push_back(std::abs(speed - previous) * fps);
+      s.lateral.push_back(speed * turning);
+      s.turning.push_back(turning);
+      previous = speed;
+    }
+    s.clip_speeds.push_back(sum / (last - first + 1));
+    s.frames += last - first + 1;
+  }
+  if (pairs.empty())
+    throw InputError("the dataset has no " + std::string(options.include_test ? "" : "training ") + "clips of " +
+                     joined(options.contents) + " long enough to measure (its contents are " +
+                     joined(dataset.content_names) + ")");
+  SpeedDictionary dictionary;
+  dictionary.fps = fps;
+  dictionary.options = options;
+  for (const auto& [key, s] : pairs) {
+    GaitStatistics e;
+    e.style = key.first;
+    e.content = key.second;
+    e.num_clips = static_cast<int>(s.clip_speeds.size());
+    e.num_frames = s.frames;
+    e.speed = percentile(s.clip_speeds, 0.5);
+    e.speed_spread = (percentile(s.clip_speeds, 0.75) - percentile(s.clip_speeds, 0.25)) / 1.349;
+    e.speed_min = *std::min_element(s.clip_speeds.begin(), s.clip_speeds.end());
+    e.speed_max = *std::max_element(s.clip_speeds.begin(), s.clip_speeds.end());
+    e.acceleration = percentile(s.accelerations, 0.5);
+    e.lateral_acceleration = percentile(s.lateral, options.turning_percentile);
+    e.turning_rate = percentile(s.turning, options.turning_percentile);
+    dictionary.entries.push_back(e);
+  }
+  return dictionary;
+}
+
+std::string summarize(const SpeedDictionary& dictionary) {
+  std::string out = "style        content clips frames speed m/s (spread)  accel m/s2  lateral m/s2  turning rad/s\n";
+  char line[160];
+  for (const GaitStatistics& e : dictionary.entries) {
+    std::snprintf(line, sizeof line, "%-12s %-7s %5d %6d %9.3f (%.3f) %11.2f %13.2f %14.2f\n", e.style.c_str(),
+                  e.content.c_str(), e.num_clips, e.num_frames, e.speed, e.speed_spread, e.acceleration,
+                  e.lateral_acceleration, e.turning_rate);
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace svr

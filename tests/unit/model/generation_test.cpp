@@ -1,0 +1,88 @@
+#include "model/generation.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/error.h"
+
+namespace svr {
+namespace {
+
+FlowConfig small_config() {
+  FlowConfig c = preset("tiny");
+  c.pose_size = 7;
+  c.num_styles = 3;
+  c.num_contents = 2;
+  c.context_frames = 2;
+  return c;
+}
+
+ad::Matrix random_matrix(Eigen::Index rows, Eigen::Index cols, std::uint64_t seed, float spread = 1.0f) {
+  std::mt19937_64 generator(seed);
+  std::normal_distribution<float> normal(0.0f, spread);
+  return ad::Matrix::NullaryExpr(rows, cols, [&] { return normal(generator); });
+}
+
+struct Fixture {
+  FlowConfig config = small_config();
+  Flow flow{config};
+  Normalisation normalisation;
+  Fixture() {
+    std::uint64_t k = 11;
+    for (const auto& [name, var] : flow.parameters().all())
+      var.mutable_value() += random_matrix(var.rows(), var.cols(), ++k, 0.1f);
+    const int channels = config.pose_size + config.displacement_size;
+    normalisation.mean = random_matrix(channels, 1, 3).col(0);
+    normalisation.std = random_matrix(channels, 1, 4).col(0).cwiseAbs().array() + 0.5f;
+  }
+};
+
+TEST(Generator, EncodingItsOwnMotionGivesBackTheLatents) {
+  Fixture f;
+  const int frames = 12;
+  const ad::Matrix z = random_matrix(frames, f.config.pose_size, 5, 0.5f);
+  const Eigen::MatrixXf displacements = random_matrix(frames, 3, 6, 0.05f);
+  const std::vector<Eigen::Index> styles(frames, 2), contents(frames, 1);
+  Generator generator(f.flow, f.normalisation, 1);
+  Eigen::MatrixXf poses(frames, f.config.pose_size);
+  for (int t = 0; t < frames; ++t)
+    poses.row(t) = generator.next(z.row(t), {displacements.row(t), {styles[size_t(t)]}, {contents[size_t(t)]}});
+  // The encoder pads the first tau frames' context with the first pose, the generator
+  // starts from the mean pose: from frame tau on, both see the same context, and once the
+  // attention of every layer (tau frames back each) has passed those frames, the same
+  // latents come out, up to the rounding of the poses' trip through metres (the encoder
+  // normalises them again), which the random flow amplifies to about 1e-3.
+  const ad::Matrix encoded = encode_clip(f.flow, f.normalisation, poses, displacements, styles, contents);
+  const int same = (f.config.num_layers + 1) * f.config.context_frames;
+  EXPECT_LT((encoded.bottomRows(frames - same) - z.bottomRows(frames - same)).cwiseAbs().maxCoeff(), 5e-3f);
+  EXPECT_GT((encoded.topRows(1) - z.topRows(1)).cwiseAbs().maxCoeff(), 1e-3f);
+}
+
+TEST(Generator, SequencesGeneratedTogetherEqualThoseGeneratedAlone) {
+  Fixture f;
+  const int frames = 6, sequences = 3;
+  Generator together(f.flow, f.normalisation, sequences);
+  std::vector<Generator> alone;
+  for (int s = 0; s < sequences; ++s) alone.emplace_back(f.flow, f.normalisation, 1);
+  for (int t = 0; t < frames; ++t) {
+    const ad::Matrix z = random_matrix(sequences, f.config.pose_size, 20 + t, 0.5f);
+    const FrameControl control{random_matrix(sequences, 3, 40 + t, 0.05f), {0, 1, 2}, {1, 0, 1}};
+    const Eigen::MatrixXf all = together.next(z, control);
+    for (int s = 0; s < sequences; ++s) {
+      const FrameControl one{control.displacement.row(s), {control.styles[size_t(s)]}, {control.contents[size_t(s)]}};
+      EXPECT_LT((alone[size_t(s)].next(z.row(s), one) - all.row(s)).cwiseAbs().maxCoeff(), 1e-4f);
+    }
+  }
+}
+
+TEST(Generator, RejectsLabelsOutsideTheModelAndMismatchedRows) {
+  Fixture f;
+  Generator generator(f.flow, f.normalisation, 1);
+  const ad::Matrix z = ad::Matrix::Zero(1, f.config.pose_size);
+  EXPECT_THROW(generator.next(z, {Eigen::MatrixXf::Zero(1, 3), {3}, {0}}), InputError);
+  EXPECT_THROW(generator.next(z, {Eigen::MatrixXf::Zero(2, 3), {0, 0}, {0, 0}}), InputError);
+}
+
+}  // namespace
+}  // namespace svr
