@@ -67,6 +67,29 @@ _stylevr_bvh_import() {
 }
 complete -F _stylevr_bvh_import bvh-import
 
+_stylevr_flow_sample() {
+  local cur prev
+  _stylevr_words
+  case $prev in
+    -i|--input) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    -o|--output) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    --format) _stylevr_compgen choice json\ npz\ npy '' "$cur"; return 0 ;;
+    --seed) return 0 ;;
+    -m|--model) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    -t|--temperature) return 0 ;;
+    --latent-correlation) return 0 ;;
+    -n|--count) return 0 ;;
+    --style) return 0 ;;
+    --warmup) return 0 ;;
+  esac
+  if [[ $cur == -* ]]; then
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --seed\ -m\ --model\ -q\ --quiet\ -t\ --temperature\ --latent-correlation\ -n\ --count\ --style\ --warmup\ --stream -- "$cur")
+    return 0
+  fi
+  _stylevr_compgen none '' '' "$cur"
+}
+complete -F _stylevr_flow_sample flow-sample
+
 _stylevr_flow_train() {
   local cur prev
   _stylevr_words
@@ -83,6 +106,7 @@ _stylevr_flow_train() {
     --final-learning-rate) return 0 ;;
     --continuity-weight) return 0 ;;
     --context-dropout) return 0 ;;
+    --context-noise) return 0 ;;
     --threads) return 0 ;;
     --checkpoint) _stylevr_compgen file '' '' "$cur"; return 0 ;;
     --checkpoint-every) return 0 ;;
@@ -93,9 +117,73 @@ _stylevr_flow_train() {
     --stop-after) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --context-dropout\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --stop-after -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --context-dropout\ --context-noise\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --stop-after -- "$cur")
     return 0
   fi
   _stylevr_compgen file '' '' "$cur"
 }
 complete -F _stylevr_flow_train flow-train
+
+_stylevr_flow_transfer() {
+  local cur prev
+  _stylevr_words
+  case $prev in
+    -i|--input) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    -o|--output) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    --format) _stylevr_compgen choice json\ npz\ npy '' "$cur"; return 0 ;;
+    -m|--model) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    -s|--style-clip) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    --warmup) return 0 ;;
+  esac
+  if [[ $cur == -* ]]; then
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ -m\ --model\ -q\ --quiet\ -s\ --style-clip\ --warmup -- "$cur")
+    return 0
+  fi
+  _stylevr_compgen none '' '' "$cur"
+}
+complete -F _stylevr_flow_transfer flow-transfer
+
+_stylevr_traj_draw_import() {
+  local cur prev
+  _stylevr_words
+  case $prev in
+    -i|--input) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    -o|--output) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    --format) _stylevr_compgen choice json\ npz\ npy '' "$cur"; return 0 ;;
+    --input-format) _stylevr_compgen choice csv\ json\ svg\ vr '' "$cur"; return 0 ;;
+    --scale) return 0 ;;
+    --smooth) return 0 ;;
+    --spacing) return 0 ;;
+    --max-reach) return 0 ;;
+  esac
+  if [[ $cur == -* ]]; then
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ -q\ --quiet\ --input-format\ --scale\ --smooth\ --spacing\ --max-reach -- "$cur")
+    return 0
+  fi
+  _stylevr_compgen none '' '' "$cur"
+}
+complete -F _stylevr_traj_draw_import traj-draw-import
+
+_stylevr_velocity_design() {
+  local cur prev
+  _stylevr_words
+  case $prev in
+    -i|--input) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    -o|--output) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    --format) _stylevr_compgen choice json\ npz\ npy '' "$cur"; return 0 ;;
+    --seed) return 0 ;;
+    --gait) _stylevr_compgen choice walk\ run '' "$cur"; return 0 ;;
+    --plan) return 0 ;;
+    --style) return 0 ;;
+    --speeds) return 0 ;;
+    --speed-scale) return 0 ;;
+    --speed-variation) return 0 ;;
+    --build-dictionary) return 0 ;;
+  esac
+  if [[ $cur == -* ]]; then
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --seed\ -q\ --quiet\ --gait\ --plan\ --style\ --speeds\ --speed-scale\ --speed-variation\ --build-dictionary -- "$cur")
+    return 0
+  fi
+  _stylevr_compgen none '' '' "$cur"
+}
+complete -F _stylevr_velocity_design velocity-design

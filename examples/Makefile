@@ -1,6 +1,7 @@
-# The demo pipeline, as far as the toolkit goes in this release: real motion capture in,
-# motion streams and a training dataset out. Run from the repository root with
-# `make -C examples demo` after building (sh .ci/setup demo does both).
+# The demo pipeline, as far as the toolkit goes in this release: motion capture imported;
+# the drawn paths of paths/ (SVG, CSV, JSON, VR controller log) turned into stylized
+# motion by the default model; a clip restyled with the style of another. Run from the
+# repository root with `make -C examples demo` after building (sh .ci/setup demo does both).
 #
 #   DATA  the shared mocap folder (default ../shared/data beside the repository); when it
 #         is absent the demo uses synthetic clips made by the toolkit's own generator.
@@ -23,7 +24,16 @@ else
 	$(BIN)/bvh-import $(OUT)/synthetic/old_13_000.bvh -o $(OUT)/old_run.npz
 	$(BIN)/bvh-import --dataset $(OUT)/synthetic -o $(OUT)/xia-dataset.npz
 endif
-	@echo "demo: wrote $(OUT)/proud_walk.json, $(OUT)/old_run.npz and $(OUT)/xia-dataset.npz" >&2
+	$(BIN)/traj-draw-import paths/figure-eight.svg | $(BIN)/velocity-design --style proud --gait walk \
+	  | $(BIN)/flow-sample --seed 3 -o $(OUT)/proud_figure_eight.json
+	$(BIN)/traj-draw-import paths/walk.csv | $(BIN)/velocity-design --plan 'walk@old:4m,run@old' \
+	  | $(BIN)/flow-sample --seed 1 -n 2 -o $(OUT)/old_walk_run-%d.npz
+	$(BIN)/traj-draw-import paths/square.json | $(BIN)/velocity-design --style depressed --gait walk \
+	  | $(BIN)/flow-sample --seed 2 -o $(OUT)/depressed_square.json
+	$(BIN)/traj-draw-import paths/controller.vrlog | $(BIN)/velocity-design --style angry --gait run \
+	  | $(BIN)/flow-sample --seed 4 -o $(OUT)/angry_controller.json
+	$(BIN)/flow-transfer $(OUT)/proud_walk.json --style-clip $(OUT)/old_run.npz -o $(OUT)/proud_walk_as_old.json
+	@echo "demo: wrote the imported clips, the dataset and the generated motions in $(OUT)/" >&2
 
 # The default model committed in models/, from the official Xia training split: the
 # command that made models/default.npz and models/default.log.jsonl (about 35 minutes on

@@ -118,6 +118,21 @@ std::string encode(const ModelInfo& info, const Flow& flow, const TrainerState* 
   e.emplace_back("normalisation_std", vector_array(info.normalisation.std));
   e.emplace_back("latent_means", matrix_array(flow.latent().means()));
   e.emplace_back("training", npy::Array::from_string(info.training.dump()));
+  if (!info.starts.empty()) {
+    const int tau = flow.config().context_frames, pose = flow.config().pose_size, disp = flow.config().displacement_size;
+    const Eigen::Index n = static_cast<Eigen::Index>(info.starts.size());
+    Eigen::Matrix<std::int32_t, Eigen::Dynamic, 2, Eigen::RowMajor> labels(n, 2);
+    ad::Matrix poses(n, tau * pose), displacements(n, tau * disp);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const StartContext& s = info.starts[size_t(i)];
+      labels.row(i) << s.style, s.content;
+      poses.row(i) = Eigen::Map<const ad::Matrix>(ad::Matrix(s.poses.cast<float>()).data(), 1, tau * pose);
+      displacements.row(i) = Eigen::Map<const ad::Matrix>(ad::Matrix(s.displacements.cast<float>()).data(), 1, tau * disp);
+    }
+    e.emplace_back("start_labels", npy::Array::from_int32(labels.data(), {size_t(n), 2}));
+    e.emplace_back("start_poses", matrix_array(poses));
+    e.emplace_back("start_displacements", matrix_array(displacements));
+  }
   for (const auto& [name, var] : flow.parameters().all()) e.emplace_back("param/" + name, matrix_array(var.value()));
   if (state) {
     const std::int32_t step = state->adam_step;
@@ -172,6 +187,26 @@ LoadedModel decode(std::string_view bytes, const std::string& where) {
   model.flow->set_latent_means(read_matrix(entries, "latent_means", flow_config.num_styles, flow_config.pose_size, where));
   for (const auto& [name, var] : model.flow->parameters().all())
     var.mutable_value() = read_matrix(entries, "param/" + name, var.rows(), var.cols(), where);
+  if (npz::find(entries, "start_labels")) {
+    const npy::Array& array = need(entries, "start_labels", where);
+    if (array.shape.size() != 2 || array.shape[1] != 2)
+      throw InputError("tensor 'start_labels' is " + shape_text(array.shape) + ", expected [N,2]", where);
+    const std::vector<std::int32_t> labels = array.to_int32(where + ": start_labels");
+    const Eigen::Index n = static_cast<Eigen::Index>(array.shape[0]);
+    const int tau = flow_config.context_frames, pose = flow_config.pose_size, disp = flow_config.displacement_size;
+    const ad::Matrix poses = read_matrix(entries, "start_poses", n, tau * pose, where);
+    const ad::Matrix displacements = read_matrix(entries, "start_displacements", n, tau * disp, where);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      StartContext s;
+      s.style = labels[size_t(2 * i)];
+      s.content = labels[size_t(2 * i + 1)];
+      if (s.style < 0 || s.style >= flow_config.num_styles || s.content < 0 || s.content >= flow_config.num_contents)
+        throw InputError("start_labels holds a label index out of range", where);
+      s.poses = Eigen::Map<const ad::Matrix>(poses.row(i).data(), tau, pose).cast<double>();
+      s.displacements = Eigen::Map<const ad::Matrix>(displacements.row(i).data(), tau, disp).cast<double>();
+      info.starts.push_back(std::move(s));
+    }
+  }
   size_t params = 0;
   for (const auto& [name, array] : entries)
     if (name.rfind("param/", 0) == 0) ++params;

@@ -7,6 +7,10 @@
 //     channels, then dx, dz, dyaw) that the model's inputs are normalised by
 //   latent_means (float32, styles x 63): the fixed means of the latent components
 //   training (str): JSON of the training data summary, options, steps and losses
+//   start_labels (int32, N x 2), start_poses (float32, N x tau*63), start_displacements
+//     (float32, N x tau*3): optional; per (style, content) index pair, the first tau
+//     root-local poses (metres) and displacements of a training clip, frames in order,
+//     where generation starts (kinematics/dataset.h, start_contexts)
 //   param/<name> (float32, rows x cols): each tensor by canonical name
 // A checkpoint is a model file with the trainer's state as well:
 //   adam/step (int32), adam/first/<name>, adam/second/<name> (float32), sampler (str)
@@ -33,6 +37,7 @@ struct ModelInfo {
   std::vector<std::string> content_names;
   Normalisation normalisation;
   nlohmann::ordered_json training = nlohmann::ordered_json::object();
+  std::vector<StartContext> starts;  // empty: generation starts from the mean pose
 };
 
 // A checkpoint's trainer state: the optimiser's moments in parameter order, its step, and

@@ -110,12 +110,14 @@ VelocityPlan parse_json(std::string_view text, const std::string& where) {
   for (size_t k = 0; k < segments.size(); ++k) {
     const std::string place = where + ": segments[" + std::to_string(k) + "]";
     const json& item = segments[k];
-    if (!item.is_object()) throw InputError("a plan segment is an object such as {\"state\": \"walk\", \"distance\": 4}", place);
+    if (!item.is_object())
+      throw InputError("a plan segment is an object such as {\"state\": \"walk\", \"distance\": 4}", place);
     PlanSegment segment;
     for (const auto& [key, value] : item.items()) {
       if (key == "state") {
         const std::optional<Gait> gait = value.is_string() ? gait_from_name(value.get<std::string>()) : std::nullopt;
-        if (!gait) throw InputError("unknown state " + value.dump() + "; the states are idle, walk and run", place + ".state");
+        if (!gait)
+          throw InputError("unknown state " + value.dump() + "; the states are idle, walk and run", place + ".state");
         segment.gait = *gait;
       } else if (key == "style") {
         if (!value.is_string() || value.get<std::string>().empty())

@@ -42,7 +42,8 @@ std::string name_of(const Json& object, const char* key, const std::string& fiel
 void check_keys(const Json& object, const std::set<std::string>& known, const std::string& field,
                 const std::string& where) {
   for (const auto& [key, value] : object.items())
-    if (!known.count(key)) bad("unknown key \"" + key + "\" (see velocity-design(1))", field.empty() ? key : field, where);
+    if (!known.count(key))
+      bad("unknown key \"" + key + "\" (see velocity-design(1))", field.empty() ? key : field, where);
 }
 
 SpeedDictionaryOptions read_measured(const Json& m, const std::string& where) {
@@ -64,7 +65,8 @@ SpeedDictionaryOptions read_measured(const Json& m, const std::string& where) {
   if (m.contains("turning_percentile")) o.turning_percentile = number_of(m, "turning_percentile", "measured", where);
   for (const char* key : {"include_test", "include_augmented"})
     if (m.contains(key)) {
-      if (!m[key].is_boolean()) bad("must be true or false, not " + m[key].dump(), std::string("measured.") + key, where);
+      if (!m[key].is_boolean())
+        bad("must be true or false, not " + m[key].dump(), std::string("measured.") + key, where);
       (std::string(key) == "include_test" ? o.include_test : o.include_augmented) = m[key].get<bool>();
     }
   return o;

@@ -127,6 +127,7 @@ LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name,
   }
   if (!options.checkpoint.empty()) checkpoint();
   record();
+  model.info.starts = start_contexts(dataset, model.flow->config().context_frames);
   model.info.training["final_test_nll"] = trainer.evaluate_nll(false);
   model.info.training["final_train_nll"] = trainer.evaluate_nll(true, 256);
   model.trainer_state.reset();

@@ -160,6 +160,20 @@ Dataset build_dataset(const std::vector<LabelledClip>& clips, const DatasetOptio
   return dataset;
 }
 
+std::vector<StartContext> start_contexts(const Dataset& dataset, int frames) {
+  std::map<std::pair<int, int>, const DatasetClip*> first;
+  for (const DatasetClip& clip : dataset.clips) {
+    if (clip.test || clip.augmentation != Augmentation::none || clip.num_frames < frames) continue;
+    const DatasetClip*& chosen = first[{clip.style, clip.content}];
+    if (!chosen || clip.name < chosen->name) chosen = &clip;
+  }
+  std::vector<StartContext> out;
+  for (const auto& [labels, clip] : first)
+    out.push_back({labels.first, labels.second, dataset.poses.middleRows(clip->first_frame, frames),
+                   dataset.displacements.middleRows(clip->first_frame, frames)});
+  return out;
+}
+
 std::string summarize(const Dataset& dataset) {
   struct Counts {
     int train_clips = 0, test_clips = 0;

@@ -85,4 +85,16 @@ Dataset build_dataset(const std::vector<LabelledClip>& clips, const DatasetOptio
 // A readable summary: clips, frames, windows, per-style counts, what was dropped.
 std::string summarize(const Dataset& dataset);
 
+// A real beginning of motion for generation to start from: the first `frames` root-local
+// poses and displacements of a training clip.
+struct StartContext {
+  int style = 0;  // indices into the dataset's names
+  int content = 0;
+  Poses poses;          // frames x 63
+  Poses displacements;  // frames x 3
+};
+// One for each (style, content) pair of the training clips that are not augmented copies:
+// the beginning of the first such clip (by name) with at least `frames` frames.
+std::vector<StartContext> start_contexts(const Dataset& dataset, int frames);
+
 }  // namespace svr

@@ -32,6 +32,16 @@ Generator::Generator(const Flow& flow, const Normalisation& normalisation, int s
                        .replicate(1, c.context_frames);
 }
 
+void Generator::start(int sequence, const Eigen::MatrixXf& poses, const Eigen::MatrixXf& displacements) {
+  const FlowConfig& c = flow_.config();
+  if (poses.rows() != c.context_frames || poses.cols() != c.pose_size || displacements.rows() != c.context_frames ||
+      displacements.cols() != c.displacement_size)
+    throw InputError("generation: a start context needs the model's tau poses and displacements");
+  const ad::Matrix x = normalised(poses, normalisation_, 0), d = normalised(displacements, normalisation_, c.pose_size);
+  poses_.row(sequence) = Eigen::Map<const Eigen::RowVectorXf>(x.data(), x.size());
+  displacements_.row(sequence) = Eigen::Map<const Eigen::RowVectorXf>(d.data(), d.size());
+}
+
 Eigen::MatrixXf Generator::next(const ad::Matrix& z, const FrameControl& control) {
   const FlowConfig& c = flow_.config();
   const Eigen::Index rows = poses_.rows();

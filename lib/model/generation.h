@@ -20,13 +20,17 @@ struct FrameControl {
 // Frame-by-frame generation of several sequences at once (they share the matrix products):
 // each new pose is the inverse flow of its latent under the context of the poses generated
 // before it and the displacements up to its own. The context starts as tau mean poses
-// standing still (zero displacements); callers that want a settled start generate a few
-// frames first and drop them. Cost and memory per frame do not grow with the frame count.
+// standing still (zero displacements), or as given real poses (start()); callers generate
+// a few frames first and drop them for a settled start. Cost and memory per frame do not
+// grow with the frame count.
 class Generator {
  public:
   Generator(const Flow& flow, const Normalisation& normalisation, int sequences);
 
   int sequences() const { return static_cast<int>(poses_.rows()); }
+  // Before the first frame: the context of one sequence, the last tau poses (tau x 63) and
+  // displacements (tau x 3) before its first frame.
+  void start(int sequence, const Eigen::MatrixXf& poses, const Eigen::MatrixXf& displacements);
   // The next pose of every sequence (rows x 63) from its latent (rows x 63).
   Eigen::MatrixXf next(const ad::Matrix& z, const FrameControl& control);
 

@@ -37,6 +37,25 @@ Motion to_world_motion(const Poses& local, const Poses& root, double fps) {
   return to_motion(clip);
 }
 
+// The model's start context for a style and content: the pair's own, else one of the same
+// content, else none (the mean pose).
+const StartContext* find_start(const ModelInfo& info, Eigen::Index style, Eigen::Index content) {
+  const StartContext* fallback = nullptr;
+  for (const StartContext& s : info.starts) {
+    if (s.content != content) continue;
+    if (s.style == style) return &s;
+    if (!fallback) fallback = &s;
+  }
+  return fallback;
+}
+
+void start_from_model(Generator& generator, const ModelInfo& info, int sequences, Eigen::Index style,
+                      Eigen::Index content) {
+  if (const StartContext* s = find_start(info, style, content))
+    for (int k = 0; k < sequences; ++k)
+      generator.start(k, s->poses.cast<float>(), s->displacements.cast<float>());
+}
+
 LabelTrack track_of(const std::vector<Eigen::Index>& indices, const std::vector<std::string>& names) {
   LabelTrack track;
   track.names = names;
@@ -87,6 +106,7 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
     latents.emplace_back(flow.latent(), options.latent_correlation, std::mt19937_64(seq));
   }
   Generator generator(flow, model.info.normalisation, takes);
+  start_from_model(generator, model.info, takes, styles[0], contents[0]);
   FrameControl frame{Eigen::MatrixXf(takes, config.displacement_size), {}, {}};
   ad::Matrix z(takes, config.pose_size);
   auto step = [&](int t) {
@@ -109,15 +129,15 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
     if (!poses.allFinite()) throw InputError("generation failed: non-finite pose at frame " + std::to_string(t));
     for (int k = 0; k < takes && !options.on_frame; ++k) local[size_t(k)].row(t) = poses.row(k).cast<double>();
     for (int k = 0; k < takes && options.on_frame; ++k) {
-      Motion frame;
-      frame.fps = control.fps;
-      frame.root = root.row(t).cast<float>();
-      frame.positions = to_world_poses(poses.row(k).cast<double>(), root.row(t)).cast<float>();
-      frame.displacements = control.displacements.row(t);
-      frame.style = track_of({styles[size_t(t)]}, model.info.style_names);
-      frame.content = track_of({contents[size_t(t)]}, model.info.content_names);
-      frame.metadata = control.metadata;
-      options.on_frame(t, k, frame);
+      Motion one;
+      one.fps = control.fps;
+      one.root = root.row(t).cast<float>();
+      one.positions = to_world_poses(poses.row(k).cast<double>(), root.row(t)).cast<float>();
+      one.displacements = control.displacements.row(t);
+      one.style = track_of({styles[size_t(t)]}, model.info.style_names);
+      one.content = track_of({contents[size_t(t)]}, model.info.content_names);
+      one.metadata = control.metadata;
+      options.on_frame(t, k, one);
     }
   }
   std::vector<Motion> out;
@@ -160,6 +180,7 @@ Motion transfer_style(const LoadedModel& model, const Motion& content, const Mot
   const std::vector<Eigen::Index> contents = label_indices(*content.content, model.info.content_names, "content");
   std::vector<Eigen::Index> styles;
   Generator generator(flow, model.info.normalisation, 1);
+  start_from_model(generator, model.info, 1, style_labels[0], contents[0]);
   FrameControl frame{Eigen::MatrixXf(1, config.displacement_size), {0}, {0}};
   auto step = [&](int t, Eigen::Index latent_frame) {
     frame.displacement = displacements.row(t).cast<float>();

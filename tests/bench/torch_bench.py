@@ -141,7 +141,10 @@ def main():
               f"{fps:.0f} frames/s")
     if args.flow_bench:
         output, cpp = run_flow_bench(args.flow_bench)
-        print(f"\n{args.flow_bench} --quick:\n{output}")
+        # A child starts with its parent's peak memory (Linux keeps ru_maxrss across exec), so
+        # flow-bench's memory figures mean nothing here: run it alone for those.
+        output = "\n".join(line for line in output.splitlines() if "peak memory" not in line)
+        print(f"\n{args.flow_bench} --quick (memory figures left out; run it alone for them):\n{output}")
         print(f"{'frames/s':46s} {'C++':>9s} {'PyTorch':>9s} {'C++/PyTorch':>12s}")
         for key, torch_fps in results.items():
             label = f"{key[0]}, generation, {key[2]} sequence(s)" if key[1] == "generation" else \

@@ -78,7 +78,10 @@ s = np.concatenate([[0], np.cumsum(np.hypot(d[1:, 0], d[1:, 1]))])
 content = [c["labels"]["content"]["names"][i] for i in c["labels"]["content"]["index"]]
 style = [c["labels"]["style"]["names"][i] for i in c["labels"]["style"]["index"]]
 for t in range(len(s)):
-    want = ("run", "old") if 3.05 < s[t] < 6.95 else ("walk", "neutral" if s[t] < 2.95 else "proud" if s[t] > 7.05 else None)
+    if 3.05 < s[t] < 6.95:
+        want = ("run", "old")
+    else:
+        want = ("walk", "neutral" if s[t] < 2.95 else "proud" if s[t] > 7.05 else None)
     if want[1] and (content[t], style[t]) != want:
         sys.exit("frame %d at %.2f m: %s %s, expected %s" % (t, s[t], content[t], style[t], want))
 segments = c["metadata"]["velocity-design"]["segments"]
@@ -161,7 +164,8 @@ print("ok")' control.json "$E2E_DIR/../../examples/models/default.speeds.json"
   flag=$output
   run -0 jq -c 'del(.metadata)' b.json
   [[ $output == "$flag" ]] || fail "--speeds and STYLEVR_SPEEDS differ"
-  run -0 jq -e --arg p "$PWD/slow.json" '.metadata["velocity-design"] | .speeds == $p and .segments[0].speed == 0.6' b.json
+  run -0 jq -e --arg p "$PWD/slow.json" \
+    '.metadata["velocity-design"] | .speeds == $p and .segments[0].speed == 0.6' b.json
   run -0 vd "$STRAIGHT" -o default.json
   run -0 jq -r '.metadata["velocity-design"].speeds' default.json
   [[ $output == */default.speeds.json ]] || fail "not the default dictionary: $output"

@@ -41,7 +41,8 @@ TEST(Plan, ParsesTheStringForm) {
 }
 
 TEST(Plan, FormatReadsBack) {
-  for (const char* text : {"walk:4m,run@proud:6.5m,walk:rest,idle:1s", "walk:0.1m,run:rest", "idle:0.25s,walk@x-y_1:rest"}) {
+  for (const char* text :
+       {"walk:4m,run@proud:6.5m,walk:rest,idle:1s", "walk:0.1m,run:rest", "idle:0.25s,walk@x-y_1:rest"}) {
     const VelocityPlan p = plan::parse(text);
     EXPECT_EQ(plan::format(p), text);
     EXPECT_EQ(plan::parse(plan::format(p)), p);
@@ -85,8 +86,10 @@ TEST(Plan, JsonErrorsNameThePlace) {
             "distance must be a positive number, not -2 (plan.json: segments[0].distance)");
   EXPECT_EQ(input_error(R"({"segments": [{"state": "walk", "distance": 2, "duration": 1}]})"),
             "a segment has a distance or a duration, not both (plan.json: segments[0])");
-  EXPECT_EQ(input_error(R"({"segments": [{"distance": 2}]})"), "plan segment has no \"state\" (plan.json: segments[0])");
-  EXPECT_NE(input_error(R"({"segments": [{"state": "walk", "speed": 2}]})").find("unknown key \"speed\""), std::string::npos);
+  EXPECT_EQ(input_error(R"({"segments": [{"distance": 2}]})"),
+            "plan segment has no \"state\" (plan.json: segments[0])");
+  EXPECT_NE(input_error(R"({"segments": [{"state": "walk", "speed": 2}]})").find("unknown key \"speed\""),
+            std::string::npos);
   EXPECT_EQ(input_error(R"({"segments": []})"), "the plan has no segments (plan.json)");
 }
 

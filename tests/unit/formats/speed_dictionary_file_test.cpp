@@ -95,8 +95,8 @@ TEST(SpeedDictionaryFile, OptionalValuesHaveDefaults) {
 TEST(SpeedDictionaryFile, BadFilesNameThePlace) {
   EXPECT_NE(error_of("{").find("malformed JSON in speed dictionary"), std::string::npos);
   EXPECT_EQ(error_of("[]"), "a speed dictionary must be a JSON object (speeds.json)");
-  EXPECT_NE(error_of(R"({"format": "stylevr-motion", "version": 1})").find("not a speed dictionary (velocity-design "
-                                                                         "--build-dictionary writes them) (speeds.json: format)"),
+  EXPECT_NE(error_of(R"({"format": "stylevr-motion", "version": 1})")
+                .find("not a speed dictionary (velocity-design --build-dictionary writes them) (speeds.json: format)"),
             std::string::npos);
   EXPECT_EQ(error_of(edited("\"version\": 1", "\"version\": 2")),
             "speed dictionary version 2 is not one this tool reads (1 to 1); a newer toolkit wrote it (speeds.json)");
@@ -104,7 +104,8 @@ TEST(SpeedDictionaryFile, BadFilesNameThePlace) {
             "unknown key \"origin\" (see velocity-design(1)) (speeds.json: origin)");
   EXPECT_EQ(error_of(R"({"format": "stylevr-speeds", "version": 1, "entries": []})"),
             "the speed dictionary has no entries (speeds.json: entries)");
-  EXPECT_EQ(error_of(R"({"format": "stylevr-speeds", "version": 1})"), "missing or not an array (speeds.json: entries)");
+  EXPECT_EQ(error_of(R"({"format": "stylevr-speeds", "version": 1})"),
+            "missing or not an array (speeds.json: entries)");
   EXPECT_EQ(error_of(edited("\"speed\":0.9,", "\"speed\":-0.9,")),
             "speed of (old, walk) is -0.9; expected a positive number (speeds.json: entries[1].speed)");
   EXPECT_EQ(error_of(edited("\"acceleration\":0.7,", "\"acceleration\":1e-6,")),

@@ -44,9 +44,11 @@ Dataset dataset_of(const std::vector<ClipSpec>& specs) {
   int first = 0;
   for (const ClipSpec& s : specs) {
     DatasetClip clip;
-    clip.style = static_cast<int>(std::find(d.style_names.begin(), d.style_names.end(), s.style) - d.style_names.begin());
-    clip.content = static_cast<int>(std::find(d.content_names.begin(), d.content_names.end(), s.content) -
-                                    d.content_names.begin());
+    auto index = [](const std::vector<std::string>& names, const std::string& name) {
+      return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
+    };
+    clip.style = index(d.style_names, s.style);
+    clip.content = index(d.content_names, s.content);
     clip.test = s.test;
     clip.augmentation = s.augmentation;
     clip.first_frame = first;
@@ -207,7 +209,8 @@ TEST(SpeedDictionary, XiaTrainingSplit) {
     for (auto [x, y] : {std::pair{a.speed, b.speed}, std::pair{a.acceleration, b.acceleration},
                         std::pair{a.lateral_acceleration, b.lateral_acceleration},
                         std::pair{a.turning_rate, b.turning_rate}})
-      EXPECT_NEAR(x, y, 1e-9 * std::abs(y)) << a.style << " " << a.content << ": regenerate with make -C examples speeds";
+      EXPECT_NEAR(x, y, 1e-9 * std::abs(y))
+          << a.style << " " << a.content << ": regenerate with make -C examples speeds";
   }
 }
 

@@ -85,8 +85,9 @@ std::vector<double> speeds(const VelocityDesign& d) {
   return v;
 }
 
-const std::string& content_at(const VelocityDesign& d, int f) { return d.content.names[size_t(d.content.index[size_t(f)])]; }
-const std::string& style_at(const VelocityDesign& d, int f) { return d.style.names[size_t(d.style.index[size_t(f)])]; }
+const std::string& label_at(const LabelTrack& track, int f) { return track.names[size_t(track.index[size_t(f)])]; }
+const std::string& content_at(const VelocityDesign& d, int f) { return label_at(d.content, f); }
+const std::string& style_at(const VelocityDesign& d, int f) { return label_at(d.style, f); }
 
 // Whatever the plan: the path is covered from rest to rest, the displacements integrate to
 // the root, the speed never changes faster than the fastest acceleration allows.
@@ -205,7 +206,8 @@ TEST(VelocityDesign, PlanLongerThanThePathIsAnErrorNamingTheLengths) {
     design_velocity(straight(10.5), plan, dictionary());
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "the plan covers 12.00 m (walk 4.00 m, run 6.00 m, walk 2.00 m) but the path is 10.50 m long");
+    EXPECT_STREQ(e.what(),
+                 "the plan covers 12.00 m (walk 4.00 m, run 6.00 m, walk 2.00 m) but the path is 10.50 m long");
   }
   // Within the tolerance (1 cm) the last segment is shortened instead.
   EXPECT_NO_THROW(design_velocity(straight(11.995), plan, dictionary()));
@@ -216,9 +218,8 @@ TEST(VelocityDesign, PlanLongerThanThePathIsAnErrorNamingTheLengths) {
     EXPECT_NE(std::string(e.what()).find("plan segment 1 (run for 60.00 s) does not fit the path"), std::string::npos)
         << e.what();
   }
-  EXPECT_THROW(design_velocity(straight(10.0), {segment(Gait::walk, kDistance, 3.0), segment(Gait::run, kDuration, 60.0)},
-                               dictionary()),
-               InputError);
+  const VelocityPlan too_long = {segment(Gait::walk, kDistance, 3.0), segment(Gait::run, kDuration, 60.0)};
+  EXPECT_THROW(design_velocity(straight(10.0), too_long, dictionary()), InputError);
 }
 
 TEST(VelocityDesign, SharpCornerSlowsDownAndTurnsNoFasterThanTheData) {
@@ -261,7 +262,8 @@ TEST(VelocityDesign, BendsLimitTheSpeedByTheLateralAcceleration) {
 }
 
 TEST(VelocityDesign, StyleChangesAlongThePath) {
-  const VelocityPlan plan = {segment(Gait::walk, kDistance, 5.0, "old"), segment(Gait::walk, PlanSegment::Extent::rest, 0.0, "proud")};
+  const VelocityPlan plan = {segment(Gait::walk, kDistance, 5.0, "old"),
+                             segment(Gait::walk, PlanSegment::Extent::rest, 0.0, "proud")};
   const VelocityDesign d = design_velocity(straight(12.0), plan, dictionary());
   expect_well_formed(d, 12.0, 0.5);
   EXPECT_EQ(d.style.names, (std::vector<std::string>{"old", "proud"}));
@@ -330,7 +332,8 @@ TEST(VelocityDesign, BadPathsAndNamesAreErrors) {
   options.style = "happy";
   EXPECT_EQ(message([&] { design_velocity(straight(1.0), walk, dictionary(), options); }),
             "unknown style 'happy'; the speed dictionary's styles are neutral, old, proud");
-  EXPECT_EQ(message([&] { design_velocity(straight(1.0), {segment(Gait::run, PlanSegment::Extent::rest, 0, "old")}, dictionary()); }),
+  const VelocityPlan old_run = {segment(Gait::run, PlanSegment::Extent::rest, 0, "old")};
+  EXPECT_EQ(message([&] { design_velocity(straight(1.0), old_run, dictionary()); }),
             "the speed dictionary has no entry for (old, run) of plan segment 1 (run old for the rest of the path); "
             "its styles with run are neutral, proud");
   EXPECT_EQ(message([&] { design_velocity(straight(1.0), {segment(Gait::idle, kDuration, 1.0)}, dictionary()); }),
