@@ -38,7 +38,8 @@ find_package(Threads REQUIRED)
 add_library(svr_core STATIC
   lib/core/conventions.cpp
   lib/core/error.cpp
-  lib/core/motion.cpp)
+  lib/core/motion.cpp
+  lib/core/text.cpp)
 target_include_directories(svr_core PUBLIC ${PROJECT_SOURCE_DIR}/lib)
 target_link_libraries(svr_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 

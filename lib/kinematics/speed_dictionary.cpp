@@ -7,6 +7,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace svr {
 
@@ -20,18 +21,6 @@ double percentile(std::vector<double> values, double q) {
   const size_t below = static_cast<size_t>(std::floor(at));
   const size_t above = std::min(below + 1, values.size() - 1);
   return values[below] + (at - static_cast<double>(below)) * (values[above] - values[below]);
-}
-
-std::string shortest(double value) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
-
-std::string joined(const std::vector<std::string>& names) {
-  std::string out;
-  for (const std::string& name : names) out += (out.empty() ? "" : ", ") + name;
-  return out;
 }
 
 struct Samples {
@@ -123,8 +112,8 @@ SpeedDictionary measure_speed_dictionary(const Dataset& dataset, const SpeedDict
   }
   if (pairs.empty())
     throw InputError("the dataset has no " + std::string(options.include_test ? "" : "training ") + "clips of " +
-                     joined(options.contents) + " long enough to measure (its contents are " +
-                     joined(dataset.content_names) + ")");
+                     join(options.contents) + " long enough to measure (its contents are " +
+                     join(dataset.content_names) + ")");
   SpeedDictionary dictionary;
   dictionary.fps = fps;
   dictionary.options = options;

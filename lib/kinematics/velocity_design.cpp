@@ -7,6 +7,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "kinematics/path.h"
 
 namespace svr {
@@ -21,18 +22,6 @@ std::string fixed(double value, int digits) {
   char text[64];
   std::snprintf(text, sizeof text, "%.*f", digits, value);
   return text;
-}
-
-std::string shortest(double value) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
-
-std::string joined(const std::vector<std::string>& names) {
-  std::string out;
-  for (const std::string& name : names) out += (out.empty() ? "" : ", ") + name;
-  return out;
 }
 
 bool moving(Gait gait) { return gait != Gait::idle; }
@@ -283,7 +272,7 @@ void check_plan_styles(const VelocityPlan& plan, const SpeedDictionary& dictiona
     if (std::find(styles.begin(), styles.end(), style) == styles.end())
       throw InputError("unknown style '" + style + "'" +
                        (plan[k].style.empty() ? std::string() : " in " + segment_name(plan[k], k)) +
-                       "; the speed dictionary's styles are " + joined(styles));
+                       "; the speed dictionary's styles are " + join(styles));
     if (!moving(plan[k].gait)) continue;
     const std::string content(gait_content(plan[k].gait));
     if (dictionary.find(style, content)) continue;
@@ -292,7 +281,7 @@ void check_plan_styles(const VelocityPlan& plan, const SpeedDictionary& dictiona
       if (e.content == content) with.push_back(e.style);
     throw InputError("the speed dictionary has no entry for (" + style + ", " + content + ") of " +
                      segment_name(plan[k], k) + "; its styles with " + content + " are " +
-                     (with.empty() ? std::string("none") : joined(with)));
+                     (with.empty() ? std::string("none") : join(with)));
   }
 }
 

@@ -6,18 +6,13 @@
 
 #include "core/conventions.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "kinematics/clip.h"
 #include "model/generation.h"
 
 namespace svr {
 
 namespace {
-
-std::string quoted_list(const std::vector<std::string>& names) {
-  std::string out;
-  for (const std::string& name : names) out += (out.empty() ? "" : ", ") + name;
-  return out;
-}
 
 void check_fps(const Motion& motion, const std::string& what) {
   if (std::abs(motion.fps - kModelFps) > 1e-6 * kModelFps)
@@ -70,7 +65,7 @@ std::vector<Eigen::Index> label_indices(const LabelTrack& track, const std::vect
   auto find = [&](const std::string& name) -> Eigen::Index {
     const auto it = std::find(model_names.begin(), model_names.end(), name);
     if (it == model_names.end())
-      throw InputError("unknown " + kind + " '" + name + "'; the model's are " + quoted_list(model_names));
+      throw InputError("unknown " + kind + " '" + name + "'; the model's are " + join(model_names));
     return it - model_names.begin();
   };
   if (!override_name.empty()) return std::vector<Eigen::Index>(track.index.size(), find(override_name));

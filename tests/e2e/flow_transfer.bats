@@ -74,3 +74,21 @@ json.dump(c, open("short.json", "w"))' "$STYLE"
   assert_error_line "/nonexistent.json"
   assert_no_output_file . out.json
 }
+
+@test "real data: a Xia test clip restyled by the default model keeps its trajectory and length" {
+  need_xia
+  need_numpy
+  "$SVR_BIN/bvh-import" -q "$XIA/neutral_01_000.bvh" -o neutral.json
+  "$SVR_BIN/bvh-import" -q "$XIA/old_13_000.bvh" -o old.json
+  run -0 "$SVR_BIN/flow-transfer" -q neutral.json -s old.json -o restyled.npz
+  run -0 py '
+c, m = json.load(open(sys.argv[1])), np.load(sys.argv[2])
+assert m["positions"].shape == np.asarray(c["positions"]).shape
+assert np.allclose(m["root"], c["root"], atol=1e-5)
+assert {m["style_names"][i] for i in m["style"]} == {"old"}
+assert {m["content_names"][i] for i in m["content"]} == {"walk"}
+gap = np.abs(m["positions"][:, 0, [0, 2]] - np.asarray(c["root"])[:, :2]).max()
+assert gap < 0.3, gap
+print("ok")' neutral.json restyled.npz
+  assert_output ok
+}
