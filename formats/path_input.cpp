@@ -75,6 +75,17 @@ class LineIndex {
 
 std::string at_line(const std::string& where, int line) { return where + ":" + std::to_string(line); }
 
+// Calls visit(line number from 1, the line trimmed) for each line of `text`.
+template <typename Visit>
+void for_each_line(std::string_view text, Visit visit) {
+  int line_number = 0;
+  for (size_t start = 0; start <= text.size();) {
+    const size_t end = std::min(text.find('\n', start), text.size());
+    visit(++line_number, trimmed(text.substr(start, end - start)));
+    start = end + 1;
+  }
+}
+
 // Times never decrease: `last` is the time before (-infinity at first), updated.
 void check_time(double time, double& last, const std::string& place) {
   if (time < last)
@@ -124,14 +135,8 @@ std::vector<std::string_view> split_values(std::string_view line) {
 TextTable read_table(std::string_view text, const std::string& where, const std::string& form) {
   TextTable table;
   size_t expected = 0;
-  int line_number = 0;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t end = std::min(text.find('\n', start), text.size());
-    const std::string_view line = trimmed(text.substr(start, end - start));
-    ++line_number;
-    start = end + 1;
-    if (line.empty() || line.front() == '#') continue;
+  for_each_line(text, [&](int line_number, std::string_view line) {
+    if (line.empty() || line.front() == '#') return;
     const std::vector<std::string_view> tokens = split_values(line);
     const std::string place = at_line(where, line_number);
     if (table.rows.empty() && table.header.empty()) {
@@ -148,7 +153,7 @@ TextTable read_table(std::string_view text, const std::string& where, const std:
         }
         table.header_line = line_number;
         expected = tokens.size();
-        continue;
+        return;
       }
     }
     if (expected == 0) expected = tokens.size();
@@ -167,7 +172,7 @@ TextTable read_table(std::string_view text, const std::string& where, const std:
       row.values.push_back(value);
     }
     table.rows.push_back(std::move(row));
-  }
+  });
   return table;
 }
 
@@ -279,14 +284,8 @@ void read_json_rays(std::string_view text, const std::string& where, const PathI
                     DrawnStroke& stroke) {
   const std::string form = "{\"t\": T, \"origin\": [x, y, z], \"direction\": [x, y, z]}";
   double last_time = -INFINITY;
-  int line_number = 0;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t end = std::min(text.find('\n', start), text.size());
-    const std::string_view line = trimmed(text.substr(start, end - start));
-    ++line_number;
-    start = end + 1;
-    if (line.empty()) continue;
+  for_each_line(text, [&](int line_number, std::string_view line) {
+    if (line.empty()) return;
     const std::string place = at_line(where, line_number);
     Json sample;
     try {
@@ -312,7 +311,7 @@ void read_json_rays(std::string_view text, const std::string& where, const PathI
       out << vector[0].get<double>(), vector[1].get<double>(), vector[2].get<double>();
     }
     add_ray(ray, place, options, last_time, stroke);
-  }
+  });
 }
 
 // ---- JSON points ------------------------------------------------------------------------

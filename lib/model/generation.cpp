@@ -30,6 +30,7 @@ Generator::Generator(const Flow& flow, const Normalisation& normalisation, int s
   poses_ = ad::Matrix::Zero(sequences, c.context_frames * c.pose_size);
   displacements_ = normalised(Eigen::MatrixXf::Zero(sequences, c.displacement_size), normalisation, c.pose_size)
                        .replicate(1, c.context_frames);
+  condition_.resize(sequences, c.condition_size());
 }
 
 void Generator::start(int sequence, const Eigen::MatrixXf& poses, const Eigen::MatrixXf& displacements) {
@@ -50,13 +51,13 @@ Eigen::MatrixXf Generator::next(const ad::Matrix& z, const FrameControl& control
     throw InputError("generation: the latents and controls do not have one row per sequence");
   const int tau = c.context_frames, pose = c.pose_size, disp = c.displacement_size;
   const ad::Matrix d = normalised(control.displacement, normalisation_, pose);
-  ad::Matrix condition = ad::Matrix::Zero(rows, c.condition_size());
-  condition.middleCols(c.pose_column(0), tau * pose) = poses_;
-  condition.middleCols(c.displacement_column(0), tau * disp) = displacements_;
-  condition.middleCols(c.displacement_column(tau), disp) = d;
+  condition_.middleCols(c.pose_column(0), tau * pose) = poses_;
+  condition_.middleCols(c.displacement_column(0), tau * disp) = displacements_;
+  condition_.middleCols(c.displacement_column(tau), disp) = d;
+  condition_.rightCols(c.num_styles + c.num_contents).setZero();
   for (Eigen::Index r = 0; r < rows; ++r)
-    write_labels(condition, r, c, control.styles[size_t(r)], control.contents[size_t(r)]);
-  const ad::Matrix x = flow_.inverse_next(z, condition, control.styles, state_);
+    write_labels(condition_, r, c, control.styles[size_t(r)], control.contents[size_t(r)]);
+  const ad::Matrix x = flow_.inverse_next(z, condition_, control.styles, state_);
   // Slide the context by one frame.
   if (tau > 0) {
     poses_.leftCols((tau - 1) * pose) = poses_.rightCols((tau - 1) * pose).eval();

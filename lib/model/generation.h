@@ -39,6 +39,7 @@ class Generator {
   Normalisation normalisation_;
   ad::Matrix poses_;          // rows x tau*63: the last tau poses, normalised, oldest first
   ad::Matrix displacements_;  // rows x tau*3: the last tau displacements, normalised
+  ad::Matrix condition_;      // rows x condition_size: the workspace of next()
   Flow::GenerationState state_;
 };
 

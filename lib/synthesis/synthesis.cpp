@@ -51,6 +51,8 @@ void start_from_model(Generator& generator, const ModelInfo& info, int sequences
       generator.start(k, s->poses.cast<float>(), s->displacements.cast<float>());
 }
 
+int warmup_frames(int option, const FlowConfig& config) { return option < 0 ? config.context_frames : option; }
+
 LabelTrack track_of(const std::vector<Eigen::Index>& indices, const std::vector<std::string>& names) {
   LabelTrack track;
   track.names = names;
@@ -112,8 +114,7 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
       z.row(k) = latents[size_t(k)].next(styles[size_t(t)], options.temperature);
     return generator.next(z, frame);
   };
-  const int warmup = options.warmup_frames < 0 ? config.context_frames : options.warmup_frames;
-  for (int w = 0; w < warmup; ++w) step(std::min(1, frames - 1));
+  for (int w = 0; w < warmup_frames(options.warmup_frames, config); ++w) step(std::min(1, frames - 1));
 
   const Poses root = control.root.rows() == frames
                          ? Poses(control.root.cast<double>())
@@ -122,8 +123,11 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
   for (int t = 0; t < frames; ++t) {
     const Eigen::MatrixXf poses = step(t);
     if (!poses.allFinite()) throw InputError("generation failed: non-finite pose at frame " + std::to_string(t));
-    for (int k = 0; k < takes && !options.on_frame; ++k) local[size_t(k)].row(t) = poses.row(k).cast<double>();
-    for (int k = 0; k < takes && options.on_frame; ++k) {
+    if (!options.on_frame) {
+      for (int k = 0; k < takes; ++k) local[size_t(k)].row(t) = poses.row(k).cast<double>();
+      continue;
+    }
+    for (int k = 0; k < takes; ++k) {
       Motion one;
       one.fps = control.fps;
       one.root = root.row(t).cast<float>();
@@ -136,8 +140,8 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
     }
   }
   std::vector<Motion> out;
-  for (int k = 0; k < takes && !options.on_frame; ++k) {
-    Motion motion = to_world_motion(local[size_t(k)], root, control.fps);
+  for (size_t k = 0; k < local.size(); ++k) {
+    Motion motion = to_world_motion(local[k], root, control.fps);
     motion.style = track_of(styles, model.info.style_names);
     motion.content = track_of(contents, model.info.content_names);
     motion.metadata = control.metadata;
@@ -183,8 +187,7 @@ Motion transfer_style(const LoadedModel& model, const Motion& content, const Mot
     frame.contents[0] = contents[size_t(t)];
     return generator.next(latents.row(latent_frame), frame);
   };
-  const int warmup = options.warmup_frames < 0 ? config.context_frames : options.warmup_frames;
-  for (int w = 0; w < warmup; ++w) step(std::min(1, frames - 1), 0);
+  for (int w = 0; w < warmup_frames(options.warmup_frames, config); ++w) step(std::min(1, frames - 1), 0);
   Poses local(frames, config.pose_size);
   for (int t = 0; t < frames; ++t) {
     const Eigen::Index latent_frame = t % latents.rows();

@@ -91,7 +91,7 @@ print("ok")' whole.json lines.jsonl
   assert_no_output_file . bad.json
 }
 
-@test "the model comes from --model, else STYLEVR_MODEL, else the default model" {
+@test "STYLEVR_MODEL chooses the model as --model does; a missing one is an error" {
   run -0 env STYLEVR_MODEL="$TINY" "$SVR_BIN/flow-sample" "$CONTROL" --seed 3 -o env.json
   run -0 sample "$CONTROL" --seed 3 -o flag.json
   cmp env.json flag.json
