@@ -22,12 +22,46 @@ Trainer::Trainer(Flow& flow, const Dataset& dataset, const TrainOptions& options
   // the moments as the model lists its tensors.
   if (!linear.empty()) optimizer_.add_group(linear, options.linear_step_rate);
   optimizer_.add_group(others, 1.0f);
-  const int tau = flow.config().context_frames;
-  for (int w = 0; w < static_cast<int>(dataset.windows.size()); ++w) {
-    if (dataset.windows[w].length <= tau) continue;
-    (dataset.clips[dataset.windows[w].clip].test ? test_windows_ : train_windows_).push_back(w);
-  }
+  train_windows_ = windows_of(dataset, false, flow.config().context_frames);
+  test_windows_ = windows_of(dataset, true, flow.config().context_frames);
   if (train_windows_.empty()) throw InputError("the dataset has no training window longer than the context");
+}
+
+std::vector<int> windows_of(const Dataset& dataset, bool test, int context_frames) {
+  std::vector<int> windows;
+  for (int w = 0; w < static_cast<int>(dataset.windows.size()); ++w)
+    if (dataset.windows[w].length > context_frames && dataset.clips[dataset.windows[w].clip].test == test)
+      windows.push_back(w);
+  return windows;
+}
+
+double mean_negative_log_likelihood(const Flow& flow, const Dataset& dataset, const Normalisation& normalisation,
+                                    const std::vector<int>& windows, int window_length) {
+  if (windows.empty()) return NAN;
+  ad::NoGradGuard no_grad;
+  double sum = 0, frames = 0;
+  for (size_t begin = 0; begin < windows.size(); begin += 64) {
+    const std::vector<int> chunk(windows.begin() + begin, windows.begin() + std::min(windows.size(), begin + 64));
+    const Batch batch = make_batch(dataset, normalisation, chunk, window_length, flow.config());
+    const ad::Matrix nll = flow.negative_log_likelihood(ad::constant(batch.x), batch.input).value();
+    sum += batch.weight.dot(Eigen::Map<const Eigen::VectorXf>(nll.data(), nll.rows()));
+    frames += batch.weight.sum();
+  }
+  return sum / std::max(frames, 1.0);
+}
+
+ad::Var continuity_loss(const Flow& flow, const Batch& batch, std::uint64_t noise_seed) {
+  const float pairs = batch.pair_weight.sum();
+  if (!(pairs > 0)) return {};
+  std::mt19937_64 noise(noise_seed);
+  const ad::Var generated =
+      flow.inverse(ad::constant(flow.latent().sample(batch.input.styles, 1.0f, noise)), batch.input);
+  const Eigen::Index n = batch.x.rows();
+  const ad::Matrix real_steps = batch.x.bottomRows(n - 1) - batch.x.topRows(n - 1);
+  const ad::Var generated_steps = ad::sub(ad::slice_rows(generated, 1, n - 1), ad::slice_rows(generated, 0, n - 1));
+  const ad::Var per_pair = ad::sum_cols(ad::abs(ad::sub(generated_steps, ad::constant(real_steps))));
+  return ad::matmul(ad::constant(batch.pair_weight.transpose() / (pairs * static_cast<float>(batch.x.cols()))),
+                    per_pair);
 }
 
 float Trainer::learning_rate() const {
@@ -71,19 +105,11 @@ StepLosses Trainer::losses(const Batch& batch, std::uint64_t noise_seed, ad::Gra
   ad::Var loss = nll;
   StepLosses out;
   out.nll = nll.value()(0, 0);
-  const float pairs = batch.pair_weight.sum();
-  if (options_.continuity_weight > 0 && pairs > 0) {
-    std::mt19937_64 noise(noise_seed);
-    const ad::Var generated = flow_.inverse(
-        ad::constant(flow_.latent().sample(batch.input.styles, 1.0f, noise)), batch.input);
-    const Eigen::Index n = batch.x.rows();
-    const ad::Matrix real_steps = batch.x.bottomRows(n - 1) - batch.x.topRows(n - 1);
-    const ad::Var generated_steps = ad::sub(ad::slice_rows(generated, 1, n - 1), ad::slice_rows(generated, 0, n - 1));
-    const ad::Var per_pair = ad::sum_cols(ad::abs(ad::sub(generated_steps, ad::constant(real_steps))));
-    const ad::Var continuity = ad::matmul(
-        ad::constant(batch.pair_weight.transpose() / (pairs * static_cast<float>(batch.x.cols()))), per_pair);
-    out.continuity = continuity.value()(0, 0);
-    loss = ad::add(loss, ad::scale(continuity, options_.continuity_weight));
+  if (options_.continuity_weight > 0) {
+    if (const ad::Var continuity = continuity_loss(flow_, batch, noise_seed); continuity.defined()) {
+      out.continuity = continuity.value()(0, 0);
+      loss = ad::add(loss, ad::scale(continuity, options_.continuity_weight));
+    }
   }
   out.loss = loss.value()(0, 0);
   if (gradients) ad::backward(ad::scale(loss, gradient_scale), *gradients);
@@ -149,25 +175,11 @@ StepLosses Trainer::step() {
 double Trainer::evaluate_nll(bool train, int max_windows) const {
   const std::vector<int>& all = train ? train_windows_ : test_windows_;
   if (all.empty()) return NAN;
-  ad::NoGradGuard no_grad;
   const size_t count = max_windows < 0 ? all.size() : std::min(all.size(), static_cast<size_t>(max_windows));
   const size_t stride = std::max<size_t>(1, all.size() / std::max<size_t>(count, 1));
-  double sum = 0, frames = 0;
-  std::vector<int> chunk;
-  auto flush = [&] {
-    if (chunk.empty()) return;
-    const Batch batch = make_batch(dataset_, normalisation_, chunk, options_.window_length, flow_.config());
-    const ad::Matrix nll = flow_.negative_log_likelihood(ad::constant(batch.x), batch.input).value();
-    sum += batch.weight.dot(Eigen::Map<const Eigen::VectorXf>(nll.data(), nll.rows()));
-    frames += batch.weight.sum();
-    chunk.clear();
-  };
-  for (size_t i = 0, taken = 0; i < all.size() && taken < count; i += stride, ++taken) {
-    chunk.push_back(all[i]);
-    if (chunk.size() == 64) flush();
-  }
-  flush();
-  return sum / std::max(frames, 1.0);
+  std::vector<int> chosen;
+  for (size_t i = 0; i < all.size() && chosen.size() < count; i += stride) chosen.push_back(all[i]);
+  return mean_negative_log_likelihood(flow_, dataset_, normalisation_, chosen, options_.window_length);
 }
 
 std::string Trainer::sampler_state() const {

@@ -41,6 +41,21 @@ struct StepLosses {
   double loss = 0;        // nll + weight * continuity
 };
 
+// The windows of the dataset's test (or training) clips that model at least one frame (longer
+// than the context): what a Trainer evaluates (or trains) on.
+std::vector<int> windows_of(const Dataset& dataset, bool test, int context_frames);
+
+// Mean NLL per modelled frame over the given windows, each cut or padded to window_length,
+// without gradients: the test NLL of the training log.
+double mean_negative_log_likelihood(const Flow& flow, const Dataset& dataset, const Normalisation& normalisation,
+                                    const std::vector<int>& windows, int window_length);
+
+// L_con of a batch as training computes it (above): z' drawn at temperature 1 from each row's
+// style component with a generator seeded by noise_seed, decoded under the batch's
+// (teacher-forced) context. 1 x 1; an undefined Var when the batch has no consecutive pair of
+// real frames. Differentiable unless grad mode is off.
+ad::Var continuity_loss(const Flow& flow, const Batch& batch, std::uint64_t noise_seed);
+
 class Trainer {
  public:
   Trainer(Flow& flow, const Dataset& dataset, const TrainOptions& options);
