@@ -37,10 +37,15 @@ set(SVR_UNIT_TESTS
   unit/formats/speed_dictionary_file_test.cpp
   unit/formats/plan_test.cpp
   unit/formats/path_input_test.cpp
-  unit/synthesis/synthesis_test.cpp)
+  unit/synthesis/synthesis_test.cpp
+  unit/model/classifier_test.cpp
+  unit/formats/classifier_file_test.cpp
+  unit/evaluation/quality_test.cpp
+  unit/evaluation/clustering_test.cpp
+  unit/evaluation/benchmark_test.cpp)
 
 add_executable(unit_tests ${SVR_UNIT_TESTS})
-target_link_libraries(unit_tests PRIVATE svr_synthesis GTest::gtest_main ZLIB::ZLIB)
+target_link_libraries(unit_tests PRIVATE svr_evaluation GTest::gtest_main ZLIB::ZLIB)
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(unit_tests PRIVATE
   SVR_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
