@@ -5,6 +5,7 @@ project(stylevr VERSION 0.1.0 LANGUAGES CXX)
 #   svr_core (lib/core) <- svr_kinematics (lib/kinematics) <- svr_character
 #   (lib/character: rigs, retargeting, foot clean-up, the avatar's body) <- svr_model
 #   (lib/model) <- svr_formats (formats/) <- svr_synthesis (lib/synthesis: the tasks over streams)
+#   <- svr_evaluation (lib/evaluation: the measures of motion and the paper's table)
 #   <- svr_cli (cmd/common) <- the tools (cmd/*.cpp)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -81,7 +82,8 @@ add_library(svr_model STATIC
   lib/model/flow.cpp
   lib/model/generation.cpp
   lib/model/batch.cpp
-  lib/model/training.cpp)
+  lib/model/training.cpp
+  lib/model/classifier.cpp)
 target_link_libraries(svr_model PUBLIC svr_character Threads::Threads)
 
 add_library(svr_formats STATIC
@@ -99,7 +101,8 @@ add_library(svr_formats STATIC
   formats/plan.cpp
   formats/path_input.cpp
   formats/rig_file.cpp
-  formats/bvh_export.cpp)
+  formats/bvh_export.cpp
+  formats/classifier_file.cpp)
 target_include_directories(svr_formats PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(svr_formats PUBLIC svr_model PRIVATE ZLIB::ZLIB)
 
@@ -107,14 +110,21 @@ add_library(svr_synthesis STATIC
   lib/synthesis/synthesis.cpp)
 target_link_libraries(svr_synthesis PUBLIC svr_formats)
 
+add_library(svr_evaluation STATIC
+  lib/evaluation/quality.cpp
+  lib/evaluation/clustering.cpp
+  lib/evaluation/benchmark.cpp
+  lib/evaluation/report.cpp)
+target_link_libraries(svr_evaluation PUBLIC svr_synthesis)
+
 add_library(svr_cli STATIC
   cmd/common/cli.cpp
   cmd/common/output.cpp)
-target_link_libraries(svr_cli PUBLIC svr_synthesis CLI11::CLI11)
+target_link_libraries(svr_cli PUBLIC svr_evaluation CLI11::CLI11)
 target_compile_definitions(svr_cli PUBLIC SVR_VERSION="${PROJECT_VERSION}" SVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 set(SVR_TOOLS bvh-import flow-train flow-sample flow-transfer velocity-design traj-draw-import
-  retarget footfix export-bvh)
+  retarget footfix export-bvh motion-eval)
 foreach(tool IN LISTS SVR_TOOLS)
   string(REPLACE "-" "_" source ${tool})
   add_executable(${tool} cmd/${source}.cpp)
@@ -133,6 +143,7 @@ target_link_libraries(flow-bench PRIVATE svr_formats)
 
 install(FILES examples/models/default.npz DESTINATION share/stylevr/models)
 install(FILES examples/models/default.speeds.json DESTINATION share/stylevr/models)
+install(FILES examples/models/default.classifiers.npz DESTINATION share/stylevr/models)
 install(FILES man/stylevr-motion.5 DESTINATION share/man/man5)
 install(FILES man/stylevr.7 DESTINATION share/man/man7)
 install(FILES completions/_stylevr DESTINATION share/zsh/vendor-completions)

@@ -60,7 +60,7 @@ _stylevr_bvh_import() {
     --split-seed) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ -q\ --quiet\ --joint-map\ --metres-per-unit\ --fps\ --style\ --content\ --contact-speed\ --contact-height\ --dataset\ --test-list\ --test-fraction\ --window\ --stride\ --min-frames\ --no-mirror\ --no-reverse\ --split-seed -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --joint-map\ -q\ --quiet\ --metres-per-unit\ --fps\ --style\ --content\ --contact-speed\ --contact-height\ --dataset\ --test-list\ --test-fraction\ --window\ --stride\ --min-frames\ --no-mirror\ --no-reverse\ --split-seed -- "$cur")
     return 0
   fi
   _stylevr_compgen file '' bvh "$cur"
@@ -179,6 +179,35 @@ _stylevr_footfix() {
   _stylevr_compgen none '' '' "$cur"
 }
 complete -F _stylevr_footfix footfix
+
+_stylevr_motion_eval() {
+  local cur prev
+  _stylevr_words
+  case $prev in
+    -i|--input) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    -o|--output) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    --seed) return 0 ;;
+    -m|--model) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    --dataset) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    --classifiers) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    --reference) return 0 ;;
+    --json) return 0 ;;
+    -n|--takes) return 0 ;;
+    --temperature) return 0 ;;
+    --sc-frames) return 0 ;;
+    --long-frames) return 0 ;;
+    --sliding-height) return 0 ;;
+    --contact-speed) return 0 ;;
+    --contact-height) return 0 ;;
+    --classifier-steps) return 0 ;;
+  esac
+  if [[ $cur == -* ]]; then
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --sc-frames\ --long-frames\ --sliding-height\ --contact-speed\ --contact-height\ --classifier-steps -- "$cur")
+    return 0
+  fi
+  _stylevr_compgen none '' '' "$cur"
+}
+complete -F _stylevr_motion_eval motion-eval
 
 _stylevr_retarget() {
   local cur prev

@@ -76,6 +76,10 @@ std::string find_speeds(const std::string& option) {
   return find_default_file(option, {"speed dictionary", "--speeds", "STYLEVR_SPEEDS", "default.speeds.json"});
 }
 
+std::string find_classifiers(const std::string& option) {
+  return find_default_file(option, {"classifier file", "--classifiers", "STYLEVR_CLASSIFIERS", "default.classifiers.npz"});
+}
+
 CLI::Validator positive_number(double upper) { return bounded(0.0, true, upper); }
 CLI::Validator number_in(double lower, double upper) { return bounded(lower, false, upper); }
 

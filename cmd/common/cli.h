@@ -67,6 +67,10 @@ std::string find_model(const std::string& option);
 // default.speeds.json (above).
 std::string find_speeds(const std::string& option);
 
+// The classifiers of the evaluation (motion-eval): --classifiers, else $STYLEVR_CLASSIFIERS,
+// else default.classifiers.npz (above).
+std::string find_classifiers(const std::string& option);
+
 // Option checks with messages that quote the value and say the accepted form.
 CLI::Validator positive_number(double upper);  // 0 < value <= upper
 CLI::Validator number_in(double lower, double upper);  // lower <= value <= upper
