@@ -11,7 +11,7 @@ OUT  ?= out
 
 XIA := $(DATA)/mocap_xia
 
-.PHONY: demo default-model speeds ablations clean
+.PHONY: demo default-model speeds ablations ablations-more classifiers paper-table clean
 demo: | $(OUT)
 ifneq ($(wildcard $(XIA)/proud_01_000.bvh),)
 	$(BIN)/bvh-import $(XIA)/proud_01_000.bvh -o $(OUT)/proud_walk.json
@@ -59,6 +59,60 @@ ablations: | $(OUT)
 	  --log $(OUT)/gaussian-mixture.log.jsonl -o $(OUT)/gaussian-mixture.npz
 	$(TRAIN) --single-actnorm --checkpoint $(OUT)/single-actnorm.ckpt.npz \
 	  --log $(OUT)/single-actnorm.log.jsonl -o $(OUT)/single-actnorm.npz
+
+# The other two ablations of the issue: the single-Gaussian latent (MoGlow-like) and global
+# attention, with the same budget.
+ablations-more: | $(OUT)
+	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
+	$(TRAIN) --latent gaussian --checkpoint $(OUT)/gaussian.ckpt.npz \
+	  --log $(OUT)/gaussian.log.jsonl -o $(OUT)/gaussian.npz
+	$(TRAIN) --global-attention --checkpoint $(OUT)/global-attention.ckpt.npz \
+	  --log $(OUT)/global-attention.log.jsonl -o $(OUT)/global-attention.npz
+
+# The evaluation (motion-eval(1)). EVAL_CLIPS is the folder of BVH clips whose dataset file
+# the classifiers train on and the benchmark tests on (its test split: for the Xia data the
+# official one); EVAL_IMPORT, more options of bvh-import --dataset.
+EVAL_CLIPS ?= $(XIA)
+EVAL_IMPORT ?=
+EVAL_DATASET := $(OUT)/eval-dataset.npz
+CLASSIFIERS ?= models/default.classifiers.npz
+$(EVAL_DATASET): | $(OUT)
+	@test -d $(EVAL_CLIPS) || { echo "$(EVAL_CLIPS) not found: give EVAL_CLIPS=FOLDER of BVH clips" >&2; exit 1; }
+	$(BIN)/bvh-import -q --dataset $(EVAL_CLIPS) $(EVAL_IMPORT) -o $@
+
+# The style and content classifiers committed in models/, trained on the training clips
+# (seconds). Their accuracies on the test clips are in the file and printed.
+classifiers: $(EVAL_DATASET)
+	$(BIN)/motion-eval --train-classifiers --dataset $(EVAL_DATASET) -o $(CLASSIFIERS)
+
+# The paper's Table I and figures: FlowSMM (FLOWSMM, the default model) and each ablation
+# found in ABLATIONS (the files `make ablations` and `make ablations-more` write), measured
+# on the test split with the real clips as the reference, into PAPER/: table.md (with the
+# machine and the date), one JSON report a model, and the PNG plots (gnuplot): train and
+# test NLL from the training logs (MODEL.log.jsonl beside each model), the style codes'
+# principal components, the style classifier's confusion on generated motion.
+FLOWSMM ?= models/default.npz
+ABLATIONS ?= $(OUT)
+PAPER ?= paper
+PYTHON ?= python3
+GNUPLOT ?= gnuplot
+ABLATION_NAMES := gaussian-mixture single-actnorm gaussian global-attention
+FOUND := $(foreach a,$(ABLATION_NAMES),$(if $(wildcard $(ABLATIONS)/$(a).npz),$(a)))
+paper-table: $(EVAL_DATASET)
+	mkdir -p $(PAPER)
+	@date +%s >$(OUT)/paper-table.start
+	$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(FLOWSMM) --classifiers $(CLASSIFIERS) \
+	  --json $(PAPER)/flowsmm.json
+	$(foreach a,$(FOUND),$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(ABLATIONS)/$(a).npz \
+	  --classifiers $(CLASSIFIERS) --json $(PAPER)/$(a).json &&) true
+	$(PYTHON) paper_table.py --out $(PAPER) --started $$(cat $(OUT)/paper-table.start) \
+	  --classifiers $(CLASSIFIERS) --dataset-source $(EVAL_CLIPS) \
+	  FlowSMM=$(PAPER)/flowsmm.json:$(FLOWSMM:.npz=.log.jsonl) \
+	  $(foreach a,$(FOUND),$(a)=$(PAPER)/$(a).json:$(ABLATIONS)/$(a).log.jsonl)
+	$(GNUPLOT) -e "out='$(PAPER)/nll.png'; data='$(PAPER)/nll.dat'" plots/nll.gp
+	$(GNUPLOT) -e "out='$(PAPER)/style-codes.png'; data='$(PAPER)/style-codes.dat'" plots/style_codes.gp
+	$(GNUPLOT) -e "out='$(PAPER)/confusion.png'; data='$(PAPER)/confusion.dat'; tics='$(PAPER)/confusion.tics'" plots/confusion.gp
+	@echo "paper-table: wrote $(PAPER)/table.md and its plots" >&2
 
 $(OUT):
 	mkdir -p $@
