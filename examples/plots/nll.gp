@@ -9,5 +9,6 @@ set key top right
 set grid
 stats data using 1 nooutput
 # Blocks come in pairs, train then test, of one model: one colour a model, the test line thicker.
-plot for [i=0:STATS_blocks-1] data index i using 1:2 with lines lc (int(i / 2) + 1) lw (i % 2 ? 2.5 : 1) \
-  dt (i % 2 ? 1 : 3) title columnheader(1)
+plot for [i=0:STATS_blocks-1:2] data index i using 1:2 with lines lc (int(i / 2) + 1) lw 1 dt 3 \
+       title columnheader(1), \
+     for [i=1:STATS_blocks-1:2] data index i using 1:2 with lines lc (int(i / 2) + 1) lw 2.5 title columnheader(1)
