@@ -106,7 +106,7 @@ paper-table: $(EVAL_DATASET)
 	$(foreach a,$(FOUND),$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(ABLATIONS)/$(a).npz \
 	  --classifiers $(CLASSIFIERS) --json $(PAPER)/$(a).json &&) true
 	$(PYTHON) paper_table.py --out $(PAPER) --started $$(cat $(OUT)/paper-table.start) \
-	  --classifiers $(CLASSIFIERS) --dataset-source $(EVAL_CLIPS) \
+	  --classifiers $(CLASSIFIERS) --dataset-source $(EVAL_CLIPS) --not-found "$(filter-out $(FOUND),$(ABLATION_NAMES))" \
 	  FlowSMM=$(PAPER)/flowsmm.json:$(FLOWSMM:.npz=.log.jsonl) \
 	  $(foreach a,$(FOUND),$(a)=$(PAPER)/$(a).json:$(ABLATIONS)/$(a).log.jsonl)
 	$(GNUPLOT) -e "out='$(PAPER)/nll.png'; data='$(PAPER)/nll.dat'" plots/nll.gp

@@ -18,6 +18,7 @@ parser.add_argument("--out", required=True)
 parser.add_argument("--started", type=float)
 parser.add_argument("--classifiers", default="")
 parser.add_argument("--dataset-source", default="")
+parser.add_argument("--not-found", default="", help="ablations whose model file was not found")
 parser.add_argument("models", nargs="+")
 args = parser.parse_args()
 
@@ -71,6 +72,12 @@ lines.append("Test clips: the test split of `%s` (%d clips, %d frames at 30 fps;
              "%d takes per test control, seed %d." % (
                  source, first["test"]["clips"], first["test"]["frames"], first["options"]["temperature"],
                  first["options"]["takes"], first["options"]["seed"]))
+ablations = [NAMES.get(name, name) for name, _, _ in models[1:]]
+missing = [NAMES.get(name, name) for name in args.not_found.split()]
+lines.append("")
+lines.append("Ablations, each trained like the default model (`make -C examples ablations`, "
+             "`make -C examples ablations-more`): %s; not trained yet: %s." % (
+                 ", ".join(ablations) or "none", ", ".join(missing) or "none"))
 if args.classifiers and os.path.exists(args.classifiers):
     lines.append("")
     lines.append("Recognition by the classifiers `%s` (motion-eval --train-classifiers; trained on the "

@@ -2,7 +2,7 @@
 # (paper_table.py writes it). usage: gnuplot -e "out='nll.png'; data='nll.dat'" nll.gp
 set terminal pngcairo size 900,560 noenhanced font ",10"
 set output out
-set title "NLL per modelled frame (nats, normalised units); training NLL smoothed over 200 steps"
+set title "NLL per modelled frame (nats, normalised units): training (noisy contexts, smoothed over 200 steps) and test"
 set xlabel "training step"
 set ylabel "NLL per frame"
 set key top right

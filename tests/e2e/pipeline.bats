@@ -46,17 +46,16 @@ assert m["positions"][:, :, 1].min() > -0.1, "below the floor"' control.json mot
 
 @test "real data: generated walks keep bone lengths within 6% and jitter within 2.5 times the data's" {
   need_xia
-  need_numpy
-  args=()
+  need_jq
   for style in angry childlike depressed neutral old proud sexy strutting; do
     "$SVR_BIN/bvh-import" -q "$XIA/${style}_01_000.bvh" -o "real_$style.json"
     "$SVR_BIN/flow-sample" -q "real_$style.json" -t 0 -o "generated_$style.json"
-    args+=("real_$style.json" "generated_$style.json")
+    "$SVR_BIN/motion-eval" -q --no-classifiers "generated_$style.json" --reference "real_$style.json" \
+      --json "eval_$style.json"
   done
-  run -0 "$PY" "$E2E_DIR/check_generation.py" "${args[@]}"
+  # Means over the clips: bones against the real clip's, jitter over the real clip's.
+  run -0 jq -s -c '{bones: (map(.motions[0].bone_deviation_percent) | add / length),
+                    jitter_ratio: (map(.motions[0].jitter_ratio) | add / length)}' eval_*.json
   echo "$output" >&3
-  py '
-m = json.loads(sys.argv[1].splitlines()[-1])
-assert m["bone_deviation"] < 0.06, m
-assert m["jitter_ratio"] < 2.5, m' "$output"
+  run -0 jq -e '.bones < 6 and .jitter_ratio < 2.5' <<<"$output"
 }
