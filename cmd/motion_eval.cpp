@@ -40,6 +40,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(2, 100000));
   app.add_option("--long-frames", benchmark.long_frames, "Benchmark: frames of each long generated trajectory")
       ->capture_default_str()->check(CLI::Range(32, 100000));
+  app.add_option("--leave-out", benchmark.leave_out, "Benchmark: test clips to leave out, by file name")
+      ->delimiter(',');
   app.add_option("--sliding-height", benchmark.quality.sliding_height,
                  "Foot sliding: highest height of a foot joint in contact above its standing height, m")
       ->capture_default_str()->check(cli::number_in(0, 10));
@@ -97,6 +99,7 @@ int main(int argc, char** argv) {
           {"dataset", dataset_path},
           {"options", {{"seed", benchmark.seed}, {"temperature", benchmark.temperature}, {"takes", benchmark.takes},
                        {"sc_frames", benchmark.sc_frames}, {"long_frames", benchmark.long_frames},
+                       {"leave_out", benchmark.leave_out},
                        {"sliding_height", benchmark.quality.sliding_height}}}};
       report = report_json(result, about).dump(2) + "\n";
       text = report_table(result);

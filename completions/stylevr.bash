@@ -196,13 +196,14 @@ _stylevr_motion_eval() {
     --temperature) return 0 ;;
     --sc-frames) return 0 ;;
     --long-frames) return 0 ;;
+    --leave-out) _stylevr_compgen file '' '' "$cur"; return 0 ;;
     --sliding-height) return 0 ;;
     --contact-speed) return 0 ;;
     --contact-height) return 0 ;;
     --classifier-steps) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --sc-frames\ --long-frames\ --sliding-height\ --contact-speed\ --contact-height\ --classifier-steps -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --sc-frames\ --long-frames\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --classifier-steps -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"

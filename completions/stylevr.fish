@@ -118,6 +118,7 @@ complete -c motion-eval -s n -l takes -x -d 'Benchmark: generated takes per test
 complete -c motion-eval -l temperature -x -d 'Benchmark: temperature of generation'
 complete -c motion-eval -l sc-frames -x -d 'Benchmark: frames of each style transfer measured'
 complete -c motion-eval -l long-frames -x -d 'Benchmark: frames of each long generated trajectory'
+complete -c motion-eval -l leave-out -r -F -d 'Benchmark: test clips to leave out, by file name'
 complete -c motion-eval -l sliding-height -x -d 'Foot sliding: highest height of a foot joint in contact above its standing height, m'
 complete -c motion-eval -l contact-speed -x -d 'Foot contact: highest speed of a planted foot joint, m/s'
 complete -c motion-eval -l contact-height -x -d 'Foot contact: highest height of a planted foot joint above its standing height (its 5% height quantile), m'

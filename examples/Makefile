@@ -96,6 +96,9 @@ ABLATIONS ?= $(OUT)
 PAPER ?= paper
 PYTHON ?= python3
 GNUPLOT ?= gnuplot
+# Test clips that are near copies of training clips (../shared/data/mocap_xia/SOURCE.md):
+# FlowSMM is measured without them as well. Empty: not.
+LEAVE_OUT ?= old_16_000.bvh,strutting_01_000.bvh
 ABLATION_NAMES := gaussian-mixture single-actnorm gaussian global-attention
 FOUND := $(foreach a,$(ABLATION_NAMES),$(if $(wildcard $(ABLATIONS)/$(a).npz),$(a)))
 paper-table: $(EVAL_DATASET)
@@ -103,11 +106,14 @@ paper-table: $(EVAL_DATASET)
 	@date +%s >$(OUT)/paper-table.start
 	$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(FLOWSMM) --classifiers $(CLASSIFIERS) \
 	  --json $(PAPER)/flowsmm.json
+	$(if $(LEAVE_OUT),$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(FLOWSMM) \
+	  --classifiers $(CLASSIFIERS) --leave-out $(LEAVE_OUT) --json $(PAPER)/flowsmm-left-out.json)
 	$(foreach a,$(FOUND),$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(ABLATIONS)/$(a).npz \
 	  --classifiers $(CLASSIFIERS) --json $(PAPER)/$(a).json &&) true
 	$(PYTHON) paper_table.py --out $(PAPER) --started $$(cat $(OUT)/paper-table.start) \
 	  --classifiers $(CLASSIFIERS) --dataset-source $(EVAL_CLIPS) --not-found "$(filter-out $(FOUND),$(ABLATION_NAMES))" \
 	  FlowSMM=$(PAPER)/flowsmm.json:$(FLOWSMM:.npz=.log.jsonl) \
+	  $(if $(LEAVE_OUT),FlowSMM-left-out=$(PAPER)/flowsmm-left-out.json) \
 	  $(foreach a,$(FOUND),$(a)=$(PAPER)/$(a).json:$(ABLATIONS)/$(a).log.jsonl)
 	$(GNUPLOT) -e "out='$(PAPER)/nll.png'; data='$(PAPER)/nll.dat'" plots/nll.gp
 	$(GNUPLOT) -e "out='$(PAPER)/style-codes.png'; data='$(PAPER)/style-codes.dat'" plots/style_codes.gp

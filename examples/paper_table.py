@@ -24,6 +24,7 @@ args = parser.parse_args()
 
 NAMES = {
     "FlowSMM": "FlowSMM (default model)",
+    "FlowSMM-left-out": "FlowSMM, without the test clips that copy training clips",
     "gaussian-mixture": "Gaussian-mixture latent",
     "single-actnorm": "single actnorm",
     "gaussian": "single Gaussian latent (MoGlow-like)",
@@ -72,7 +73,7 @@ lines.append("Test clips: the test split of `%s` (%d clips, %d frames at 30 fps;
              "%d takes per test control, seed %d." % (
                  source, first["test"]["clips"], first["test"]["frames"], first["options"]["temperature"],
                  first["options"]["takes"], first["options"]["seed"]))
-ablations = [NAMES.get(name, name) for name, _, _ in models[1:]]
+ablations = [NAMES.get(name, name) for name, _, _ in models[1:] if not name.startswith("FlowSMM")]
 missing = [NAMES.get(name, name) for name in args.not_found.split()]
 lines.append("")
 lines.append("Ablations, each trained like the default model (`make -C examples ablations`, "
@@ -100,6 +101,10 @@ lines.append("| real data (reference) | | %s (normalised poses) | %s ± %s (two 
     cell(t["scoeff"]["reference"], "%.3f"), cell(t["sc_cm"]["reference"]["mean"]),
     cell(t["sc_cm"]["reference"]["std"])))
 lines.append("| FlowSMM in the paper | | 0.88 | 1.82 ± 1.40 (unit not stated) | | 14.17 (a sum, not our mean) | |")
+for name, r, _ in models:
+    if r["options"].get("leave_out"):
+        lines += ["", "%s: %s left out (%d test clips)." % (
+            NAMES.get(name, name), ", ".join("`%s`" % c for c in r["options"]["leave_out"]), r["test"]["clips"])]
 lines += ["", "SC over %d transfers (%d frames; the Xia clips are shorter than 160 frames, so each transfer is "
           "its whole content clip); its reference over %d pairs of real clips. NLL in nats per modelled frame, "
           "normalised units, on %d test windows." % (

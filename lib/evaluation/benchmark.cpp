@@ -154,9 +154,17 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   BenchmarkResult result;
   result.style_names = dataset.style_names;
   result.content_names = dataset.content_names;
+  for (const std::string& name : options.leave_out)
+    if (std::none_of(dataset.clips.begin(), dataset.clips.end(),
+                     [&](const DatasetClip& clip) { return clip.test && clip.name == name; }))
+      throw InputError("'" + name + "' is not a test clip of the dataset, so it cannot be left out");
+  auto left_out = [&](const DatasetClip& clip) {
+    return std::find(options.leave_out.begin(), options.leave_out.end(), clip.name) != options.leave_out.end();
+  };
   std::vector<int> test;
   for (int c = 0; c < static_cast<int>(dataset.clips.size()); ++c)
-    if (dataset.clips[size_t(c)].test && dataset.clips[size_t(c)].num_frames > tau) test.push_back(c);
+    if (dataset.clips[size_t(c)].test && dataset.clips[size_t(c)].num_frames > tau && !left_out(dataset.clips[size_t(c)]))
+      test.push_back(c);
   if (test.size() < 2) throw InputError("the dataset has fewer than two test clips longer than the model's context");
   std::vector<Motion> real;
   std::vector<std::vector<double>> bones;
@@ -197,7 +205,9 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   result.codes.projection = principal_components(result.codes.codes, 2);
 
   say("test NLL and teacher-forced continuity");
-  const std::vector<int> windows = windows_of(dataset, true, tau);
+  std::vector<int> windows;
+  for (int w : windows_of(dataset, true, tau))
+    if (!left_out(dataset.clips[size_t(dataset.windows[size_t(w)].clip)])) windows.push_back(w);
   result.nll_windows = static_cast<long>(windows.size());
   result.nll = mean_negative_log_likelihood(flow, dataset, normalisation, windows, dataset.options.window);
   result.continuity_test =

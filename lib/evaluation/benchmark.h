@@ -45,6 +45,9 @@ struct BenchmarkOptions {
   // Contents whose test clips give the long trajectories; when none of them is among the
   // dataset's contents, every test clip does.
   std::vector<std::string> long_contents = {"walk", "run"};
+  // Test clips left out, by name (the Xia data's two test clips that copy training clips);
+  // a name that is no test clip is an InputError.
+  std::vector<std::string> leave_out;
   std::uint64_t seed = 0;
   QualityOptions quality;
 };

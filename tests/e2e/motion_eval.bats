@@ -109,6 +109,14 @@ print("ok")' again.npz
     and (.style_codes.clips | length) == .test.clips and .options.takes == 2' a.json
   run -0 evaluate -q --benchmark --dataset "$DATASET" -m "$TINY" -n 2 --long-frames 60 --json b.json
   cmp a.json b.json
+  # A test clip left out.
+  first=$(jq -r '.style_codes.clips[0].name' a.json)
+  run -0 evaluate -q --benchmark --dataset "$DATASET" -m "$TINY" -n 1 --long-frames 60 --leave-out "$first" --json c.json
+  run -0 jq -e --slurpfile a a.json --arg first "$first" '.test.clips == $a[0].test.clips - 1
+    and ([.style_codes.clips[].name] | index($first) == null) and .options.leave_out == [$first]' c.json
+  run --separate-stderr evaluate -q --benchmark --dataset "$DATASET" -m "$TINY" --leave-out nothing.bvh --json c.json
+  assert_failure 1
+  assert_error_line "" "'nothing.bvh' is not a test clip"
 }
 
 @test "bad input: one error line, exit 1 or 2, no output file" {

@@ -25,7 +25,7 @@ setup() {
     --evaluate-every 10 --latent gaussian-mixture dataset.npz --log ablations/gaussian-mixture.log.jsonl \
     -o ablations/gaussian-mixture.npz
   vars=(BIN="$SVR_BIN" OUT="$T/out" PAPER="$T/paper" EVAL_CLIPS="$SYN" FLOWSMM="$T/models/tiny.npz"
-        CLASSIFIERS="$T/classifiers.npz" ABLATIONS="$T/ablations" EVAL_IMPORT="--test-fraction 0.3")
+        CLASSIFIERS="$T/classifiers.npz" ABLATIONS="$T/ablations" EVAL_IMPORT="--test-fraction 0.3" LEAVE_OUT=)
   run -0 make -s -C "$ROOT/examples" classifiers "${vars[@]}"
   [[ -f classifiers.npz ]] || fail "make classifiers wrote no classifiers.npz"
   run -0 make -s -C "$ROOT/examples" paper-table "${vars[@]}"
