@@ -53,6 +53,8 @@ int main(int argc, char** argv) {
     if (benchmark_mode && train_mode) throw UsageError("--benchmark and --train-classifiers are two separate runs");
     if ((benchmark_mode || train_mode) && (!inputs.empty() || app.count("--input")))
       throw UsageError("--benchmark and --train-classifiers read --dataset, not motion streams");
+    if ((benchmark_mode || train_mode) && (!reference_path.empty() || same_control))
+      throw UsageError("--reference and --same-control are for motion streams");
     if ((benchmark_mode || train_mode) && dataset_path.empty())
       throw UsageError(std::string(train_mode ? "--train-classifiers" : "--benchmark") + " needs --dataset FILE");
     if (!benchmark_mode && !train_mode && !dataset_path.empty())
@@ -87,7 +89,6 @@ int main(int argc, char** argv) {
     }
     std::string report, text;
     if (benchmark_mode) {
-      if (!reference_path.empty() || same_control) throw UsageError("--reference and --same-control are for motion streams");
       benchmark.seed = tool.options.seed;
       const LoadedModel model = tool.load_model();
       const BenchmarkResult result =
