@@ -100,6 +100,8 @@ t = first["table"]
 lines.append("| real data (reference) | | %s (normalised poses) | %s ± %s (two real takes) | | | |" % (
     cell(t["scoeff"]["reference"], "%.3f"), cell(t["sc_cm"]["reference"]["mean"]),
     cell(t["sc_cm"]["reference"]["std"])))
+lines.append("| each test clip restyled with itself (%s) | | | %s ± %s | | | |" % (
+    NAMES.get(models[0][0]), cell(t["sc_cm"]["self"]["mean"]), cell(t["sc_cm"]["self"]["std"])))
 lines.append("| FlowSMM in the paper | | 0.88 | 1.82 ± 1.40 (unit not stated) | | 14.17 (a sum, not our mean) | |")
 for name, r, _ in models:
     if r["options"].get("leave_out"):

@@ -276,6 +276,12 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
     transferred_contents.push_back(contents[content]);
   }
   result.sc = spread_of(sc);
+  std::vector<double> self;
+  for (const Motion& clip : real) {
+    const Motion restyled = first_frames(clip, options.sc_frames);
+    self.push_back(pose_distance(local_motion(transfer_style(model, restyled, clip, {})).local, local_motion(clip).local));
+  }
+  result.sc_self = spread_of(self);
   Line transferred_line = quality_line("transferred", transferred, transferred_bones, options.quality);
   add_recognition(transferred_line, classifiers, transferred, transferred_styles, transferred_contents);
 

@@ -12,7 +12,8 @@
 //          `sc_frames` frames of the content clip restyled with the style clip
 //          (transfer_style), and pose_distance (evaluation/quality.h, cm) from the result to
 //          the style input. Mean and standard deviation over the pairs. Reference: the same
-//          distance between two real test clips of one style and content.
+//          distance between two real test clips of one style and content. sc_self: each
+//          test clip restyled with itself, what the transfer alone loses.
 // continuity  L_con of eq. 17 exactly as training computes it (model/training.h,
 //          continuity_loss): teacher-forced on the test windows; and with the model's own
 //          long trajectories (generated for `long_frames` frames along each locomotion test
@@ -88,6 +89,9 @@ struct BenchmarkResult {
   long test_clips = 0, test_frames = 0;
   double scoeff = NAN, scoeff_reference = NAN;
   Spread sc, sc_reference;
+  // SC of each test clip restyled with itself: how far the transfer lands from a clip whose
+  // latents it was given, the floor under SC.
+  Spread sc_self;
   long sc_frames = 0;  // frames measured over all transfers
   double continuity_test = NAN, continuity_long = NAN;
   double nll = NAN;

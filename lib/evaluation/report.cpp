@@ -207,6 +207,7 @@ Json report_json(const BenchmarkResult& r, const Json& about) {
   Json sc = spread(r.sc);
   sc["frames"] = r.sc_frames;
   sc["reference"] = spread(r.sc_reference);
+  sc["self"] = spread(r.sc_self);
   out["table"] = {{"scoeff", {{"model", number(r.scoeff)}, {"reference", number(r.scoeff_reference)}}},
                   {"sc_cm", sc},
                   {"continuity", {{"test", number(r.continuity_test)}, {"long", number(r.continuity_long)}}},
@@ -242,6 +243,8 @@ std::string report_table(const BenchmarkResult& r) {
        format("%.2f", r.sc.mean) + format(" +- %.2f", r.sc.std),
        format("%.2f", r.sc_reference.mean) + format(" +- %.2f", r.sc_reference.std) + " (two takes)");
   line("  over (pairs of test clips)", std::to_string(r.sc.count), std::to_string(r.sc_reference.count));
+  line("SC of a test clip restyled with itself, cm", format("%.2f", r.sc_self.mean) + format(" +- %.2f", r.sc_self.std),
+       "");
   line("continuity L_con, teacher-forced test windows (eq. 17)", format("%.4f", r.continuity_test), "");
   line("continuity L_con, long generated trajectories", format("%.4f", r.continuity_long), "");
   line("test NLL per frame, nats (" + std::to_string(r.nll_windows) + " windows)", format("%.2f", r.nll), "");

@@ -100,7 +100,8 @@ print("ok")' again.npz
   [[ -z $output ]] || fail "stdout is not empty with --json: $output"
   run -0 jq -e '.kind == "benchmark" and .test.clips > 1
     and (.table.scoeff.model | type) == "number" and (.table.scoeff.reference | type) == "number"
-    and .table.sc_cm.mean > 0 and .table.sc_cm.count > 0 and .table.continuity.test > 0
+    and .table.sc_cm.mean > 0 and .table.sc_cm.count > 0 and .table.sc_cm.self.count == .test.clips
+    and .table.continuity.test > 0
     and .table.continuity.long > 0 and (.table.nll.test | type) == "number"
     and ([.lines[].name] == ["real", "generated", "transferred", "long"])
     and .lines[0].style_recognition.rate == 1 and .lines[0].jitter_ratio == 1

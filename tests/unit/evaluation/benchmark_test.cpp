@@ -62,6 +62,8 @@ TEST(Benchmark, MeasuresTheTinyModelOnTheSyntheticTestClips) {
   EXPECT_EQ(r.lines[1].motions, 2 * test_clips);
   EXPECT_GT(r.lines[1].diversity, 0);
   EXPECT_EQ(r.lines[2].motions, r.sc.count);
+  EXPECT_EQ(r.sc_self.count, test_clips);
+  EXPECT_GE(r.sc_self.mean, 0);
   for (const Line& line : r.lines) {
     ASSERT_TRUE(line.style && line.content) << line.name;
     EXPECT_EQ(line.style->total(), line.motions);
