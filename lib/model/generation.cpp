@@ -43,6 +43,11 @@ void Generator::start(int sequence, const Eigen::MatrixXf& poses, const Eigen::M
   displacements_.row(sequence) = Eigen::Map<const Eigen::RowVectorXf>(d.data(), d.size());
 }
 
+void Generator::start_standing(int sequence, const Eigen::RowVectorXf& pose) {
+  const FlowConfig& c = flow_.config();
+  start(sequence, pose.replicate(c.context_frames, 1), Eigen::MatrixXf::Zero(c.context_frames, c.displacement_size));
+}
+
 Eigen::MatrixXf Generator::next(const ad::Matrix& z, const FrameControl& control) {
   const FlowConfig& c = flow_.config();
   const Eigen::Index rows = poses_.rows();

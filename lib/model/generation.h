@@ -31,6 +31,9 @@ class Generator {
   // Before the first frame: the context of one sequence, the last tau poses (tau x 63) and
   // displacements (tau x 3) before its first frame.
   void start(int sequence, const Eigen::MatrixXf& poses, const Eigen::MatrixXf& displacements);
+  // Before the first frame: the context encode_clip gives a clip's first frame, the pose
+  // (1 x 63) repeated tau times, standing still.
+  void start_standing(int sequence, const Eigen::RowVectorXf& pose);
   // The next pose of every sequence (rows x 63) from its latent (rows x 63).
   Eigen::MatrixXf next(const ad::Matrix& z, const FrameControl& control);
 

@@ -150,8 +150,7 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
   return out;
 }
 
-Motion transfer_style(const LoadedModel& model, const Motion& content, const Motion& style,
-                      const TransferOptions& options) {
+Motion transfer_style(const LoadedModel& model, const Motion& content, const Motion& style) {
   const Flow& flow = *model.flow;
   const FlowConfig& config = flow.config();
   check_fps(content, "the content clip");
@@ -179,7 +178,8 @@ Motion transfer_style(const LoadedModel& model, const Motion& content, const Mot
   const std::vector<Eigen::Index> contents = label_indices(*content.content, model.info.content_names, "content");
   std::vector<Eigen::Index> styles;
   Generator generator(flow, model.info.normalisation, 1);
-  start_from_model(generator, model.info, 1, style_labels[0], contents[0]);
+  generator.start_standing(0, to_local_poses(content.positions.topRows(1).cast<double>(), root.topRows(1))
+                                  .cast<float>());
   FrameControl frame{Eigen::MatrixXf(1, config.displacement_size), {0}, {0}};
   auto step = [&](int t, Eigen::Index latent_frame) {
     frame.displacement = displacements.row(t).cast<float>();
@@ -187,7 +187,6 @@ Motion transfer_style(const LoadedModel& model, const Motion& content, const Mot
     frame.contents[0] = contents[size_t(t)];
     return generator.next(latents.row(latent_frame), frame);
   };
-  for (int w = 0; w < warmup_frames(options.warmup_frames, config); ++w) step(std::min(1, frames - 1), 0);
   Poses local(frames, config.pose_size);
   for (int t = 0; t < frames; ++t) {
     const Eigen::Index latent_frame = t % latents.rows();

@@ -40,17 +40,14 @@ struct SampleOptions {
 // +z). One motion per take.
 std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& control, const SampleOptions& options);
 
-struct TransferOptions {
-  int warmup_frames = -1;  // as in SampleOptions, with the style clip's first latent
-};
-
 // Style transfer (eqs. 13-14): the style clip's latents, encoded under its own context and
 // labels, decoded frame by frame along the content clip's displacements with the style
 // clip's style label and the content clip's content label. Frame t takes the style clip's
 // latent of frame t modulo its length: a shorter style clip repeats from its start. Both
 // clips need fps (the model's), positions, root and labels; the result has the content
-// clip's length and root trajectory.
-Motion transfer_style(const LoadedModel& model, const Motion& content, const Motion& style,
-                      const TransferOptions& options);
+// clip's length and root trajectory. Decoding starts from the content clip's first pose,
+// standing, the context that encoding gives a clip's first frame: a clip restyled with
+// itself comes back as it was.
+Motion transfer_style(const LoadedModel& model, const Motion& content, const Motion& style);
 
 }  // namespace svr

@@ -73,12 +73,21 @@ TEST(TransferStyle, KeepsTheContentClipsLengthAndTakesTheStyleLabel) {
   const LoadedModel model = tiny_model();
   const Motion content = synthetic_clip("neutral", "walk");
   Motion style = synthetic_clip("proud", "run");
-  const Motion motion = transfer_style(model, content, style, {});
+  const Motion motion = transfer_style(model, content, style);
   EXPECT_EQ(motion.num_frames(), content.num_frames());
   EXPECT_LT((motion.root - content.root).cwiseAbs().maxCoeff(), 1e-5f);
   EXPECT_EQ(motion.style->names[size_t(motion.style->index.back())], "proud");
   EXPECT_EQ(motion.content->names[size_t(motion.content->index.back())], "walk");
   EXPECT_TRUE(motion.positions.allFinite());
+}
+
+// Decoding starts where encoding does, so the latents of a clip, decoded along its own
+// trajectory with its own labels, give the clip back.
+TEST(TransferStyle, GivesAClipRestyledWithItselfBack) {
+  const LoadedModel model = tiny_model();
+  const Motion clip = synthetic_clip("proud", "walk");
+  const Motion motion = transfer_style(model, clip, clip);
+  EXPECT_LT((motion.positions - clip.positions).cwiseAbs().maxCoeff(), 1e-3f);
 }
 
 }  // namespace
