@@ -92,3 +92,16 @@ assert gap < 0.3, gap
 print("ok")' neutral.json restyled.npz
   assert_output ok
 }
+
+@test "real data: a Xia test clip restyled with itself by the default model comes back as it was" {
+  need_xia
+  need_numpy
+  "$SVR_BIN/bvh-import" -q "$XIA/proud_01_000.bvh" -o proud.json
+  run -0 "$SVR_BIN/flow-transfer" -q proud.json -s proud.json -o same.npz
+  run -0 py '
+c, m = json.load(open(sys.argv[1])), np.load(sys.argv[2])
+error = np.abs(m["positions"] - np.asarray(c["positions"])).max()
+assert error < 1e-3, error
+print("ok")' proud.json same.npz
+  assert_output ok
+}
