@@ -79,7 +79,6 @@ add_library(svr_model STATIC
   lib/model/actnorm.cpp
   lib/model/invertible_linear.cpp
   lib/model/linear_step.cpp
-  lib/model/attention.cpp
   lib/model/transformer.cpp
   lib/model/coupling.cpp
   lib/model/latent.cpp

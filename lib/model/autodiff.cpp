@@ -576,6 +576,60 @@ class SoftmaxRowsNode final : public Node {
   }
 };
 
+// Saves the attention weights, rows x (heads x offsets), 0 where an offset reaches before
+// the sequence. Backward, per row and head, with g the output's gradient:
+//   da_o = g . v_{t-o},  ds_o = a_o (da_o - sum_o a_o da_o),
+//   dq_t += sum_o ds_o k_{t-o} / sqrt(hw),  dk_{t-o} += ds_o q_t / sqrt(hw),
+//   dv_{t-o} += a_o g,  dbias[h, min(o, last)] += ds_o.
+class LocalAttentionNode final : public Node {
+ public:
+  LocalAttentionNode(Matrix weights, int frames, int heads, int offsets)
+      : weights_(std::move(weights)), frames_(frames), heads_(heads), offsets_(offsets) {}
+
+  void backward(BackwardContext& context) override {
+    const Matrix& x = input(0)->value;
+    const Eigen::Index bias_columns = input(1)->value.cols();
+    Matrix* d_qkv = context.slot(input(0));
+    Matrix* d_bias = context.slot(input(1));
+    if (!d_qkv && !d_bias) return;
+    const Eigen::Index rows = x.rows(), width = x.cols() / 3, hw = width / heads_;
+    const float inverse_sqrt = 1.0f / std::sqrt(static_cast<float>(hw));
+    Matrix dx = Matrix::Zero(rows, x.cols());
+    Matrix db = Matrix::Zero(heads_, bias_columns);
+    std::vector<float> ds(static_cast<size_t>(offsets_));
+    for (Eigen::Index r = 0; r < rows; ++r) {
+      const int valid = std::min<int>(static_cast<int>(r % frames_), offsets_ - 1) + 1;
+      for (int h = 0; h < heads_; ++h) {
+        const Eigen::Index q0 = h * hw, k0 = width + h * hw, v0 = 2 * width + h * hw;
+        const auto g = grad.row(r).segment(q0, hw);
+        const float* a = weights_.row(r).data() + h * offsets_;
+        float dot = 0.0f;
+        for (int o = 0; o < valid; ++o) {
+          ds[size_t(o)] = g.dot(x.row(r - o).segment(v0, hw));
+          dot += a[o] * ds[size_t(o)];
+        }
+        for (int o = 0; o < valid; ++o) {
+          const float d = a[o] * (ds[size_t(o)] - dot);
+          dx.row(r).segment(q0, hw) += (d * inverse_sqrt) * x.row(r - o).segment(k0, hw);
+          dx.row(r - o).segment(k0, hw) += (d * inverse_sqrt) * x.row(r).segment(q0, hw);
+          dx.row(r - o).segment(v0, hw) += a[o] * g;
+          db(h, std::min<Eigen::Index>(o, bias_columns - 1)) += d;
+        }
+      }
+    }
+    if (d_qkv) accumulate_moved(*d_qkv, dx);
+    if (d_bias) accumulate_moved(*d_bias, db);
+  }
+  void release() override {
+    weights_ = Matrix();
+    Node::release();
+  }
+
+ private:
+  Matrix weights_;
+  int frames_, heads_, offsets_;
+};
+
 class LayerNormNode final : public Node {
  public:
   LayerNormNode(Array normalized, Eigen::VectorXf inverse_std)
@@ -1033,6 +1087,43 @@ Var softmax_rows(const Var& scores, const Matrix& mask) {
   const Eigen::VectorXf inverse_sum = out.rowwise().sum().cwiseInverse();
   out.array().colwise() *= inverse_sum.array();
   return result<SoftmaxRowsNode>(std::move(out), {&scores});
+}
+
+Var local_attention(const Var& qkv, const Var& position_bias, int frames_per_sequence, int heads, int window) {
+  const Matrix& x = value_of("local_attention", qkv);
+  const Matrix& bias = value_of("local_attention", position_bias);
+  const Eigen::Index rows = x.rows(), width = x.cols() / 3;
+  if (heads < 1 || frames_per_sequence < 1 || window < 0 || x.cols() % 3 || width % heads ||
+      rows % frames_per_sequence || bias.rows() != heads || bias.cols() < 1)
+    shape_error("local_attention", "qkv " + shape_of(x) + " and position_bias " + shape_of(bias) + " do not fit " +
+                                       std::to_string(heads) + " heads and sequences of " +
+                                       std::to_string(frames_per_sequence) + " frames");
+  const Eigen::Index hw = width / heads;
+  const int offsets = std::min(window, frames_per_sequence - 1) + 1;
+  const float inverse_sqrt = 1.0f / std::sqrt(static_cast<float>(hw));
+  Matrix out = Matrix::Zero(rows, width);
+  Matrix weights = Matrix::Zero(rows, heads * offsets);
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    const int valid = std::min<int>(static_cast<int>(r % frames_per_sequence), offsets - 1) + 1;
+    for (int h = 0; h < heads; ++h) {
+      const Eigen::Index q0 = h * hw, k0 = width + h * hw, v0 = 2 * width + h * hw;
+      float* a = weights.row(r).data() + h * offsets;
+      float best = -std::numeric_limits<float>::infinity();
+      for (int o = 0; o < valid; ++o) {
+        a[o] = x.row(r).segment(q0, hw).dot(x.row(r - o).segment(k0, hw)) * inverse_sqrt +
+               bias(h, std::min<Eigen::Index>(o, bias.cols() - 1));
+        best = std::max(best, a[o]);
+      }
+      float total = 0.0f;
+      for (int o = 0; o < valid; ++o) total += (a[o] = std::exp(a[o] - best));
+      for (int o = 0; o < valid; ++o) {
+        a[o] /= total;
+        out.row(r).segment(q0, hw) += a[o] * x.row(r - o).segment(v0, hw);
+      }
+    }
+  }
+  return result<LocalAttentionNode>(std::move(out), {&qkv, &position_bias}, std::move(weights), frames_per_sequence,
+                                    heads, offsets);
 }
 
 Var layer_norm_rows(const Var& a, const Var& gamma, const Var& beta, float eps) {

@@ -187,6 +187,17 @@ Var gather_rows(const Var& table, std::vector<Eigen::Index> indices);
 Var softmax_rows(const Var& scores);
 Var softmax_rows(const Var& scores, const Matrix& mask);
 
+// Multi-head causal local self-attention over the frames of each sequence, as one op (a
+// composition of the ops above builds hundreds of nodes a layer and was most of the
+// training time). qkv: (sequences x frames_per_sequence) x (3 x heads x head_width),
+// sequence-major rows, the queries, keys and values side by side; position_bias: heads x
+// (number of offsets it has biases for). Frame t of a sequence attends frames t - window ..
+// t of the same sequence (window >= 0; frames_per_sequence - 1 or more is causal attention
+// over the whole sequence) with the scores q_t . k_j / sqrt(head_width) + position_bias[h,
+// min(t - j, last column)], softmax over j. Result: rows x (heads x head_width). Cost is
+// O(rows x (window + 1) x width), not O(rows^2).
+Var local_attention(const Var& qkv, const Var& position_bias, int frames_per_sequence, int heads, int window);
+
 // Per row: (a - mean) / sqrt(variance + eps) * gamma + beta, the biased variance over the
 // columns; gamma and beta are 1 x cols, eps > 0.
 Var layer_norm_rows(const Var& a, const Var& gamma, const Var& beta, float eps = 1e-5f);

@@ -1,6 +1,5 @@
 #include "model/transformer.h"
 
-#include "model/attention.h"
 
 #include <cmath>
 #include <random>
@@ -87,14 +86,11 @@ ad::Matrix Transformer::next(const ad::Matrix& tokens, AttentionCache& cache) co
 
 ad::Var Transformer::forward(const ad::Var& tokens, const SequenceLayout& layout) const {
   ad::Var x = tokens;
-  const Eigen::Index d = tokens.cols();
   const int window = window_ < 0 ? layout.frames_per_sequence - 1 : window_;
   for (const Layer& layer : layers_) {
     const ad::Var normed = ad::layer_norm_rows(x, layer.norm1_gain, layer.norm1_bias);
     const ad::Var qkv = ad::add_row(ad::matmul(normed, layer.qkv_weight), layer.qkv_bias);
-    const ad::Var attended = local_attention(ad::slice_cols(qkv, 0, d), ad::slice_cols(qkv, d, d),
-                                                 ad::slice_cols(qkv, 2 * d, d), layer.position_bias,
-                                                 layout.frames_per_sequence, heads_, window);
+    const ad::Var attended = ad::local_attention(qkv, layer.position_bias, layout.frames_per_sequence, heads_, window);
     x = ad::add(x, ad::add_row(ad::matmul(attended, layer.out_weight), layer.out_bias));
     const ad::Var normed2 = ad::layer_norm_rows(x, layer.norm2_gain, layer.norm2_bias);
     const ad::Var hidden = ad::gelu(ad::add_row(ad::matmul(normed2, layer.hidden_weight), layer.hidden_bias));

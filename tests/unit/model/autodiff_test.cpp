@@ -612,6 +612,55 @@ TEST(Composite, MaskedSelfAttention) {
   expect_gradients(attention_block, inputs, "attention");
 }
 
+// local_attention against the dense computation it replaces: per head, all scores, a mask
+// that keeps frames t - window .. t of the same sequence, softmax, times the values.
+Matrix dense_local_attention(const Matrix& qkv, const Matrix& bias, int frames, int heads, int window) {
+  const Eigen::Index rows = qkv.rows(), width = qkv.cols() / 3, hw = width / heads;
+  Matrix out(rows, width);
+  for (int h = 0; h < heads; ++h) {
+    Matrix scores = qkv.middleCols(h * hw, hw) * qkv.middleCols(width + h * hw, hw).transpose() /
+                    std::sqrt(static_cast<float>(hw));
+    Matrix mask = Matrix::Constant(rows, rows, -std::numeric_limits<float>::infinity());
+    for (Eigen::Index r = 0; r < rows; ++r)
+      for (Eigen::Index j = r - r % frames; j <= r; ++j)
+        if (r - j <= window) {
+          mask(r, j) = 0.0f;
+          scores(r, j) += bias(h, std::min<Eigen::Index>(r - j, bias.cols() - 1));
+        }
+    out.middleCols(h * hw, hw) = softmax_rows(constant(scores), mask).value() * qkv.middleCols(2 * width + h * hw, hw);
+  }
+  return out;
+}
+
+TEST(LocalAttention, EqualsTheDenseMaskedAttention) {
+  std::mt19937 rng(31);
+  for (const int window : {0, 1, 2, 10}) {
+    const Matrix qkv = uniform(3 * 5, 3 * 2 * 3, rng, -2.0f, 2.0f);  // 3 sequences of 5 frames, 2 heads of 3
+    const Matrix bias = uniform(2, 3, rng);                           // offsets past 2 share the last column
+    const Matrix fused = local_attention(constant(qkv), constant(bias), 5, 2, window).value();
+    EXPECT_LT((fused - dense_local_attention(qkv, bias, 5, 2, window)).cwiseAbs().maxCoeff(), 1e-5f)
+        << "window " << window;
+  }
+}
+
+TEST(LocalAttention, Gradients) {
+  std::mt19937 rng(32);
+  for (const int window : {1, 3}) {
+    const Inputs inputs = {uniform(2 * 4, 3 * 2 * 2, rng), uniform(2, 3, rng)};
+    expect_gradients([&](const std::vector<Var>& in) { return local_attention(in[0], in[1], 4, 2, window); }, inputs,
+                     "local_attention, window " + std::to_string(window));
+  }
+}
+
+TEST(LocalAttention, RejectsShapesThatDoNotFit) {
+  const Var qkv = constant(Matrix::Zero(6, 12)), bias = constant(Matrix::Zero(2, 3));
+  EXPECT_THROW(local_attention(constant(Matrix::Zero(6, 11)), bias, 3, 2, 1), UsageError);  // not 3 parts
+  EXPECT_THROW(local_attention(qkv, bias, 4, 2, 1), UsageError);                           // rows not sequences
+  EXPECT_THROW(local_attention(qkv, bias, 3, 3, 1), UsageError);                           // width not heads
+  EXPECT_THROW(local_attention(qkv, constant(Matrix::Zero(1, 3)), 3, 2, 1), UsageError);   // bias rows
+  EXPECT_THROW(local_attention(qkv, bias, 3, 2, -1), UsageError);
+}
+
 // ---------------------------------------------------------------------------------------
 // Graph, backward and grad mode
 
