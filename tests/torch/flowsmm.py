@@ -345,7 +345,7 @@ class Flow(torch.nn.Module):
         return self.config.context_frames if self.config.local_attention else frames - 1
 
     def _attention(self, q, k, v, position_bias, sequences, frames):
-        """Causal local attention (model/attention.cpp) over each sequence's frames: frame t
+        """Causal local attention (ad::local_attention, model/autodiff.h) over each sequence's frames: frame t
         attends t - window .. t with scores q.k / sqrt(head_width) + bias[h, min(t - j, last)]."""
         heads, hw = self.config.num_heads, self.config.head_width
 
