@@ -23,6 +23,24 @@ std::string read_file(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// A resumed run's log: the lines of the interrupted run up to the checkpoint's step (those
+// after it are redone), so that the log reads as the uninterrupted run's. `wall_seconds`
+// becomes the last kept line's wall time, from which the resumed run counts on. A line that
+// does not parse (cut off by the interruption) ends what is kept.
+std::string log_up_to(const std::string& path, int step, double& wall_seconds) {
+  std::ifstream in(path);
+  std::string kept, line;
+  while (std::getline(in, line)) {
+    const Json entry = Json::parse(line, nullptr, false);
+    if (entry.is_discarded() || !entry.is_object() || !entry.contains("step") || !entry["step"].is_number()) break;
+    if (entry["step"].get<int>() > step) break;
+    if (entry.contains("wall_seconds") && entry["wall_seconds"].is_number())
+      wall_seconds = entry["wall_seconds"].get<double>();
+    kept += line + "\n";
+  }
+  return kept;
+}
+
 }  // namespace
 
 LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name, const SessionOptions& options,
@@ -55,9 +73,12 @@ LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name,
     trainer.initialize();
   }
   std::ofstream log;
+  double earlier_seconds = 0;  // of the interrupted run, when resuming
   if (!options.log.empty()) {
-    log.open(options.log, resumed ? std::ios::app : std::ios::trunc);
+    const std::string kept = resumed ? log_up_to(options.log, resumed->adam_step, earlier_seconds) : std::string();
+    log.open(options.log, std::ios::trunc);
     if (!log) throw InputError("cannot write the training log", options.log);
+    log << kept;
   }
   const int rows_per_step =
       options.train.batch_size * (options.train.window_length - model.flow->config().context_frames);
@@ -119,7 +140,7 @@ LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name,
         entry["loss"] = losses.loss;
         entry["learning_rate"] = trainer.learning_rate();
         entry["frames_per_second"] = rate;
-        entry["wall_seconds"] = seconds();
+        entry["wall_seconds"] = earlier_seconds + seconds();
         log << entry.dump() << "\n" << std::flush;
       }
     }

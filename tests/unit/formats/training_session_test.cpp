@@ -61,6 +61,15 @@ TEST(TrainingSession, ResumingGivesTheUninterruptedResult) {
   };
   const LoadedModel straight = train_model(dataset, "synthetic", tiny_session(folder, 6), progress, keep_first);
   write(folder + "/step3.ckpt", step3);
+  // The interrupted run's log went on past its checkpoint, to a line cut off at step 5.
+  std::vector<nlohmann::json> straight_log;
+  {
+    std::ifstream in(folder + "/log.jsonl");
+    for (std::string line; std::getline(in, line);) straight_log.push_back(nlohmann::json::parse(line));
+  }
+  std::string interrupted;
+  for (int i = 0; i <= 4; ++i) interrupted += straight_log[size_t(i)].dump() + "\n";
+  write(folder + "/resumed.jsonl", interrupted + "{\"step\":5,\"train_n");
   SessionOptions rest = tiny_session(folder, 6);
   rest.resume = folder + "/step3.ckpt";
   rest.log = folder + "/resumed.jsonl";
@@ -75,6 +84,18 @@ TEST(TrainingSession, ResumingGivesTheUninterruptedResult) {
   std::vector<int> steps;
   for (std::string line; std::getline(log, line);) steps.push_back(nlohmann::json::parse(line).at("step"));
   EXPECT_EQ(steps, (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
+  // The resumed run's log reads as the uninterrupted one's: its steps once each, the same
+  // losses, the wall time going on from the interrupted run's.
+  std::ifstream resumed_log(folder + "/resumed.jsonl");
+  std::vector<nlohmann::json> entries;
+  for (std::string line; std::getline(resumed_log, line);) entries.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(entries.size(), straight_log.size());
+  for (size_t i = 0; i < entries.size(); ++i) {
+    EXPECT_EQ(entries[i].at("step"), straight_log[i].at("step"));
+    if (i == 0) continue;
+    EXPECT_EQ(entries[i].at("train_nll"), straight_log[i].at("train_nll")) << "step " << i;
+    EXPECT_GE(entries[i].at("wall_seconds").get<double>(), entries[i - 1].at("wall_seconds").get<double>());
+  }
 }
 
 TEST(TrainingSession, TheFlowLearns) {
