@@ -92,7 +92,9 @@ void Trainer::initialize() {
   input.condition = ad::constant(batch.input.condition.value()(real, Eigen::all));
   input.styles.clear();
   for (Eigen::Index i : real) input.styles.push_back(batch.input.styles[static_cast<size_t>(i)]);
-  input.layout = {1, static_cast<int>(real.size())};  // the couplings are identities at init
+  // The couplings are identities at init, so the rows' sequences do not matter: one frame
+  // each keeps the attention (global attention above all) from spanning every row.
+  input.layout = {static_cast<int>(real.size()), 1};
   flow_.initialize(batch.x(real, Eigen::all), input);
 }
 

@@ -8,6 +8,7 @@
 
 #include "formats/bvh_import.h"
 #include "formats/synthetic_bvh.h"
+#include "model/training.h"
 
 namespace svr {
 namespace {
@@ -96,6 +97,28 @@ TEST(TrainingSession, ResumingGivesTheUninterruptedResult) {
     EXPECT_EQ(entries[i].at("train_nll"), straight_log[i].at("train_nll")) << "step " << i;
     EXPECT_GE(entries[i].at("wall_seconds").get<double>(), entries[i - 1].at("wall_seconds").get<double>());
   }
+}
+
+// The data-dependent start (identity couplings) does not depend on which frames attend to
+// which, so the fit may take each row as a sequence of its own, as global attention needs
+// (one sequence of the 40,000 rows would want their squares of attention weights).
+TEST(Trainer, GlobalAttentionStartsWhereLocalAttentionDoes) {
+  const Dataset dataset = synthetic_dataset();
+  TrainOptions options;
+  options.window_length = 16;
+  std::vector<std::unique_ptr<Flow>> flows;
+  for (const bool local : {true, false}) {
+    FlowConfig config = preset("tiny");
+    config.num_styles = static_cast<int>(dataset.style_names.size());
+    config.num_contents = static_cast<int>(dataset.content_names.size());
+    config.local_attention = local;
+    flows.push_back(std::make_unique<Flow>(config));
+    Trainer(*flows.back(), dataset, options).initialize();
+  }
+  const auto& a = flows[0]->parameters().all();
+  const auto& b = flows[1]->parameters().all();
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].second.value(), b[i].second.value()) << a[i].first;
 }
 
 TEST(TrainingSession, TheFlowLearns) {
