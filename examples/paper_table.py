@@ -77,8 +77,9 @@ ablations = [NAMES.get(name, name) for name, _, _ in models[1:] if not name.star
 missing = [NAMES.get(name, name) for name in args.not_found.split()]
 lines.append("")
 lines.append("Ablations, each trained like the default model (`make -C examples ablations`, "
-             "`make -C examples ablations-more`): %s; not trained yet: %s." % (
-                 ", ".join(ablations) or "none", ", ".join(missing) or "none"))
+             "`make -C examples ablations-more`): %s%s." % (
+                 ", ".join(ablations) or "none",
+                 "; not trained yet: " + ", ".join(missing) if missing else ""))
 if args.classifiers and os.path.exists(args.classifiers):
     lines.append("")
     lines.append("Recognition by the classifiers `%s` (motion-eval --train-classifiers; trained on the "
