@@ -20,37 +20,7 @@ npy::Array row_array(const Eigen::RowVectorXf& v) {
   return npy::Array::from_float32(v.data(), {static_cast<std::size_t>(v.size())});
 }
 
-std::string shape_text(const std::vector<std::size_t>& shape) {
-  std::string text = "[";
-  for (size_t i = 0; i < shape.size(); ++i) text += (i ? "," : "") + std::to_string(shape[i]);
-  return text + "]";
-}
-
-const npy::Array& need(const npz::Entries& entries, const std::string& name, const std::string& where) {
-  const npy::Array* array = npz::find(entries, name);
-  if (!array) throw InputError("classifier file has no '" + name + "'", where);
-  return *array;
-}
-
-std::vector<float> read_floats(const npz::Entries& entries, const std::string& name,
-                               const std::vector<std::size_t>& expected, const std::string& where) {
-  const npy::Array& array = need(entries, name, where);
-  if (array.shape != expected)
-    throw InputError("array '" + name + "' is " + shape_text(array.shape) + ", expected " + shape_text(expected), where);
-  return array.to_float32(where + ": " + name);
-}
-
-int one_int(const npz::Entries& entries, const std::string& name, const std::string& where) {
-  const std::vector<std::int32_t> values = need(entries, name, where).to_int32(where + ": " + name);
-  if (values.size() != 1) throw InputError("'" + name + "' must be one integer", where);
-  return values[0];
-}
-
-std::string one_string(const npz::Entries& entries, const std::string& name, const std::string& where) {
-  const std::vector<std::string> values = need(entries, name, where).to_strings(where + ": " + name);
-  if (values.size() != 1) throw InputError("'" + name + "' must be one string", where);
-  return values[0];
-}
+const std::string kFile = "classifier file";
 
 }  // namespace
 
@@ -85,33 +55,33 @@ std::string encode(const std::vector<Classifier>& classifiers) {
 
 std::vector<Classifier> decode(std::string_view bytes, const std::string& where) {
   const npz::Entries entries = npz::decode(bytes, where);
-  if (!npz::find(entries, "format") || one_string(entries, "format", where) != kFormatName)
+  if (!npz::find(entries, "format") || npz::one_string(entries, "format", kFile, where) != kFormatName)
     throw InputError("not a classifier file (its format is not '" + std::string(kFormatName) + "')", where);
-  const int version = one_int(entries, "version", where);
+  const int version = npz::one_int(entries, "version", kFile, where);
   if (version != kVersion)
     throw InputError("classifier file version " + std::to_string(version) + " is not one this toolkit reads (" +
                      std::to_string(kVersion) + ")", where);
   std::vector<Classifier> classifiers;
-  for (const std::string& target : need(entries, "targets", where).to_strings(where + ": targets")) {
+  for (const std::string& target : npz::need(entries, "targets", kFile, where).to_strings(where + ": targets")) {
     if (find(classifiers, target)) throw InputError("two classifiers of '" + target + "'", where);
     const std::string p = target + "/";
     Classifier c;
     c.target = target;
-    c.label_names = need(entries, p + "labels", where).to_strings(where + ": " + p + "labels");
-    c.window = one_int(entries, p + "window", where);
-    c.stride = one_int(entries, p + "stride", where);
+    c.label_names = npz::need(entries, p + "labels", kFile, where).to_strings(where + ": " + p + "labels");
+    c.window = npz::one_int(entries, p + "window", kFile, where);
+    c.stride = npz::one_int(entries, p + "stride", kFile, where);
     const std::size_t features = kClassifierFeatures, labels = c.label_names.size();
-    const npy::Array& hidden_weight = need(entries, p + "hidden_weight", where);
+    const npy::Array& hidden_weight = npz::need(entries, p + "hidden_weight", kFile, where);
     if (hidden_weight.shape.size() != 2 || hidden_weight.shape[0] != features || hidden_weight.shape[1] < 1)
-      throw InputError("array '" + p + "hidden_weight' is " + shape_text(hidden_weight.shape) + ", expected [" +
-                       std::to_string(features) + ",H]", where);
+      throw InputError("'" + p + "hidden_weight' is " + npy::shape_text(hidden_weight.shape) + ", expected (" +
+                       std::to_string(features) + ", H)", where);
     const std::size_t hidden = hidden_weight.shape[1];
     auto matrix = [&](const std::string& name, std::size_t rows, std::size_t cols) {
-      const std::vector<float> values = read_floats(entries, p + name, {rows, cols}, where);
+      const std::vector<float> values = npz::floats(entries, p + name, {rows, cols}, kFile, where);
       return ad::Matrix(Eigen::Map<const ad::Matrix>(values.data(), Eigen::Index(rows), Eigen::Index(cols)));
     };
     auto row = [&](const std::string& name) {
-      const std::vector<float> values = read_floats(entries, p + name, {features}, where);
+      const std::vector<float> values = npz::floats(entries, p + name, {features}, kFile, where);
       return Eigen::RowVectorXf(Eigen::Map<const Eigen::RowVectorXf>(values.data(), Eigen::Index(features)));
     };
     c.feature_mean = row("feature_mean");
@@ -121,7 +91,7 @@ std::vector<Classifier> decode(std::string_view bytes, const std::string& where)
     c.output_weight = matrix("output_weight", hidden, labels);
     c.output_bias = matrix("output_bias", 1, labels);
     try {
-      c.training = Json::parse(one_string(entries, p + "training", where));
+      c.training = Json::parse(npz::one_string(entries, p + "training", kFile, where));
     } catch (const Json::exception&) {
       throw InputError("training record is not JSON", where + ": " + p + "training");
     }

@@ -18,33 +18,13 @@ npy::Array vector_array(const Eigen::VectorXf& v) {
   return npy::Array::from_float32(v.data(), {static_cast<std::size_t>(v.size())});
 }
 
-std::string shape_text(const std::vector<std::size_t>& shape) {
-  std::string text = "[";
-  for (size_t i = 0; i < shape.size(); ++i) text += (i ? "," : "") + std::to_string(shape[i]);
-  return text + "]";
-}
+const std::string kFile = "model file";
 
 ad::Matrix read_matrix(const npz::Entries& entries, const std::string& name, Eigen::Index rows, Eigen::Index cols,
                        const std::string& where) {
-  const npy::Array* array = npz::find(entries, name);
-  if (!array) throw InputError("model file has no tensor '" + name + "'", where);
-  const std::vector<std::size_t> expected = {static_cast<std::size_t>(rows), static_cast<std::size_t>(cols)};
-  if (array->shape != expected)
-    throw InputError("tensor '" + name + "' is " + shape_text(array->shape) + ", expected " + shape_text(expected), where);
-  const std::vector<float> values = array->to_float32(where + ": " + name);
+  const std::vector<float> values =
+      npz::floats(entries, name, {static_cast<std::size_t>(rows), static_cast<std::size_t>(cols)}, kFile, where);
   return Eigen::Map<const ad::Matrix>(values.data(), rows, cols);
-}
-
-const npy::Array& need(const npz::Entries& entries, const std::string& name, const std::string& where) {
-  const npy::Array* array = npz::find(entries, name);
-  if (!array) throw InputError("model file has no '" + name + "'", where);
-  return *array;
-}
-
-std::string one_string(const npz::Entries& entries, const std::string& name, const std::string& where) {
-  const std::vector<std::string> values = need(entries, name, where).to_strings(where + ": " + name);
-  if (values.size() != 1) throw InputError("'" + name + "' must be one string", where);
-  return values[0];
 }
 
 }  // namespace
@@ -149,15 +129,15 @@ std::string encode(const ModelInfo& info, const Flow& flow, const TrainerState* 
 
 LoadedModel decode(std::string_view bytes, const std::string& where) {
   const npz::Entries entries = npz::decode(bytes, where);
-  if (!npz::find(entries, "format") || one_string(entries, "format", where) != kFormatName)
+  if (!npz::find(entries, "format") || npz::one_string(entries, "format", kFile, where) != kFormatName)
     throw InputError("not a model file (its format is not '" + std::string(kFormatName) + "')", where);
-  const std::vector<std::int32_t> version = need(entries, "version", where).to_int32(where + ": version");
+  const std::vector<std::int32_t> version = npz::need(entries, "version", kFile, where).to_int32(where + ": version");
   if (version.size() != 1 || version[0] != kVersion)
     throw InputError("model file version " + (version.empty() ? std::string("?") : std::to_string(version[0])) +
                      " is not one this toolkit reads (" + std::to_string(kVersion) + ")", where);
   Json config;
   try {
-    config = Json::parse(one_string(entries, "config", where));
+    config = Json::parse(npz::one_string(entries, "config", kFile, where));
   } catch (const Json::exception&) {
     throw InputError("model configuration is not JSON", where + ": config");
   }
@@ -165,8 +145,8 @@ LoadedModel decode(std::string_view bytes, const std::string& where) {
   ModelInfo& info = model.info;
   info.preset = config.value("preset", "");
   const FlowConfig flow_config = config_from_json(config, where);
-  info.style_names = need(entries, "style_names", where).to_strings(where + ": style_names");
-  info.content_names = need(entries, "content_names", where).to_strings(where + ": content_names");
+  info.style_names = npz::need(entries, "style_names", kFile, where).to_strings(where + ": style_names");
+  info.content_names = npz::need(entries, "content_names", kFile, where).to_strings(where + ": content_names");
   if (static_cast<int>(info.style_names.size()) != flow_config.num_styles ||
       static_cast<int>(info.content_names.size()) != flow_config.num_contents)
     throw InputError("the model has " + std::to_string(flow_config.num_styles) + " styles and " +
@@ -174,11 +154,7 @@ LoadedModel decode(std::string_view bytes, const std::string& where) {
                      std::to_string(info.style_names.size()) + " and " + std::to_string(info.content_names.size()), where);
   for (auto [name, target] : {std::pair{"normalisation_mean", &info.normalisation.mean},
                                std::pair{"normalisation_std", &info.normalisation.std}}) {
-    const npy::Array& array = need(entries, name, where);
-    if (array.shape != std::vector<std::size_t>{kNumChannels})
-      throw InputError(std::string("tensor '") + name + "' is " + shape_text(array.shape) + ", expected [" +
-                       std::to_string(kNumChannels) + "]", where);
-    const std::vector<float> values = array.to_float32(where + ": " + name);
+    const std::vector<float> values = npz::floats(entries, name, {kNumChannels}, kFile, where);
     *target = Eigen::Map<const Eigen::VectorXf>(values.data(), kNumChannels);
   }
   if (!(info.normalisation.std.array() > 0).all())
@@ -188,9 +164,9 @@ LoadedModel decode(std::string_view bytes, const std::string& where) {
   for (const auto& [name, var] : model.flow->parameters().all())
     var.mutable_value() = read_matrix(entries, "param/" + name, var.rows(), var.cols(), where);
   if (npz::find(entries, "start_labels")) {
-    const npy::Array& array = need(entries, "start_labels", where);
+    const npy::Array& array = npz::need(entries, "start_labels", kFile, where);
     if (array.shape.size() != 2 || array.shape[1] != 2)
-      throw InputError("tensor 'start_labels' is " + shape_text(array.shape) + ", expected [N,2]", where);
+      throw InputError("'start_labels' is " + npy::shape_text(array.shape) + ", expected (N, 2)", where);
     const std::vector<std::int32_t> labels = array.to_int32(where + ": start_labels");
     const Eigen::Index n = static_cast<Eigen::Index>(array.shape[0]);
     const int tau = flow_config.context_frames, pose = flow_config.pose_size, disp = flow_config.displacement_size;
@@ -214,7 +190,7 @@ LoadedModel decode(std::string_view bytes, const std::string& where) {
     throw InputError("model file has " + std::to_string(params) + " tensors, the architecture " +
                      std::to_string(model.flow->parameters().all().size()), where);
   try {
-    info.training = Json::parse(one_string(entries, "training", where));
+    info.training = Json::parse(npz::one_string(entries, "training", kFile, where));
   } catch (const Json::exception&) {
     throw InputError("training record is not JSON", where + ": training");
   }
@@ -225,7 +201,7 @@ LoadedModel decode(std::string_view bytes, const std::string& where) {
       state.adam_first.push_back(read_matrix(entries, "adam/first/" + name, var.rows(), var.cols(), where));
       state.adam_second.push_back(read_matrix(entries, "adam/second/" + name, var.rows(), var.cols(), where));
     }
-    state.sampler = one_string(entries, "sampler", where);
+    state.sampler = npz::one_string(entries, "sampler", kFile, where);
     model.trainer_state = std::move(state);
   }
   return model;

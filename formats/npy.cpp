@@ -135,17 +135,6 @@ const char* name_of(DType dtype) {
   return "?";
 }
 
-// Python's repr of a shape tuple: "()", "(3,)", "(3, 21, 3)".
-std::string shape_text(const std::vector<std::size_t>& shape) {
-  std::string text = "(";
-  for (std::size_t i = 0; i < shape.size(); ++i) {
-    if (i > 0) text += ", ";
-    text += std::to_string(shape[i]);
-  }
-  if (shape.size() == 1) text += ",";
-  return text + ")";
-}
-
 void check_data_size(const Array& array, const std::string& where) {
   const std::optional<std::size_t> needed =
       byte_count(array.shape, array.dtype, array.string_width);
@@ -501,6 +490,16 @@ class HeaderParser {
 };
 
 }  // namespace
+
+std::string shape_text(const std::vector<std::size_t>& shape) {
+  std::string text = "(";
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    if (i > 0) text += ", ";
+    text += std::to_string(shape[i]);
+  }
+  if (shape.size() == 1) text += ",";
+  return text + ")";
+}
 
 std::size_t Array::num_elements() const {
   std::size_t count = 1;

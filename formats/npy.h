@@ -53,4 +53,7 @@ std::string encode(const Array& array);
 // malformed, truncated, followed by extra bytes, or outside the supported subset.
 Array decode(std::string_view bytes, const std::string& where);
 
+// A shape as Python writes it, for messages: "()", "(3,)", "(3, 21, 3)".
+std::string shape_text(const std::vector<std::size_t>& shape);
+
 }  // namespace svr::npy

@@ -511,4 +511,33 @@ const npy::Array* find(const Entries& entries, std::string_view name) {
   return nullptr;
 }
 
+const npy::Array& need(const Entries& entries, const std::string& name, const std::string& file,
+                       const std::string& where) {
+  const npy::Array* array = find(entries, name);
+  if (!array) throw InputError(file + " has no '" + name + "'", where);
+  return *array;
+}
+
+std::vector<float> floats(const Entries& entries, const std::string& name, const std::vector<std::size_t>& shape,
+                          const std::string& file, const std::string& where) {
+  const npy::Array& array = need(entries, name, file, where);
+  if (array.shape != shape)
+    throw InputError("'" + name + "' is " + npy::shape_text(array.shape) + ", expected " + npy::shape_text(shape),
+                     where);
+  return array.to_float32(where + ": " + name);
+}
+
+std::string one_string(const Entries& entries, const std::string& name, const std::string& file,
+                       const std::string& where) {
+  const std::vector<std::string> values = need(entries, name, file, where).to_strings(where + ": " + name);
+  if (values.size() != 1) throw InputError("'" + name + "' must be one string", where);
+  return values[0];
+}
+
+int one_int(const Entries& entries, const std::string& name, const std::string& file, const std::string& where) {
+  const std::vector<std::int32_t> values = need(entries, name, file, where).to_int32(where + ": " + name);
+  if (values.size() != 1) throw InputError("'" + name + "' must be one integer", where);
+  return values[0];
+}
+
 }  // namespace svr::npz

@@ -27,4 +27,17 @@ Entries decode(std::string_view bytes, const std::string& where);
 // The array of that name, or nullptr.
 const npy::Array* find(const Entries& entries, std::string_view name);
 
+// Readers of the project's own archives (model, classifier files). `file` names the kind
+// of archive in errors ("model file"), `where` the source. Each throws InputError naming
+// the array when it is absent or not as expected.
+const npy::Array& need(const Entries& entries, const std::string& name, const std::string& file,
+                       const std::string& where);
+// A float array of exactly this shape, its values in C order.
+std::vector<float> floats(const Entries& entries, const std::string& name, const std::vector<std::size_t>& shape,
+                          const std::string& file, const std::string& where);
+// An array holding one string, or one integer.
+std::string one_string(const Entries& entries, const std::string& name, const std::string& file,
+                       const std::string& where);
+int one_int(const Entries& entries, const std::string& name, const std::string& file, const std::string& where);
+
 }  // namespace svr::npz

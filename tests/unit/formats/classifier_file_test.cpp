@@ -57,7 +57,7 @@ TEST(ClassifierFile, SaysWhichArrayIsMissingOrOfTheWrongShape) {
   npz::Entries reshaped = entries;
   for (auto& [name, array] : reshaped)
     if (name == "style/hidden_bias") array.shape = {2, array.shape[1] / 2};
-  EXPECT_EQ(message_of(npz::encode(reshaped)), "array 'style/hidden_bias' is [2,32], expected [1,64] (c.npz)");
+  EXPECT_EQ(message_of(npz::encode(reshaped)), "'style/hidden_bias' is (2, 32), expected (1, 64) (c.npz)");
   npz::Entries other = entries;
   other[0].second = npy::Array::from_string("stylevr-model");
   EXPECT_EQ(message_of(npz::encode(other)), "not a classifier file (its format is not 'stylevr-classifiers') (c.npz)");

@@ -67,7 +67,7 @@ TEST(ModelFile, AWrongShapeIsNamed) {
       array = npy::Array::from_float32(wrong.data(), {62, 63});
     }
   EXPECT_EQ(error_of(npz::encode(entries)),
-            "tensor 'param/steps.0.linear.lower' is [62,63], expected [63,63] (m.npz)");
+            "'param/steps.0.linear.lower' is (62, 63), expected (63, 63) (m.npz)");
 }
 
 TEST(ModelFile, DamagedOrForeignFilesFail) {

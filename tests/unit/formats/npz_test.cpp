@@ -473,3 +473,26 @@ TEST(Npz, NumpyReadsWhatEncodeWrites) {
 
 }  // namespace
 }  // namespace svr::npz
+
+namespace svr::npz {
+namespace {
+
+TEST(NpzReaders, NameTheArrayAndTheFileKind) {
+  const float values[6] = {1, 2, 3, 4, 5, 6};
+  const std::int32_t one = 7;
+  const Entries entries = {{"m", Array::from_float32(values, {2, 3})},
+                           {"s", Array::from_string("text")},
+                           {"i", Array::from_int32(&one, {})},
+                           {"two", Array::from_strings({"a", "b"})}};
+  EXPECT_EQ(floats(entries, "m", {2, 3}, "test file", "t.npz"), std::vector<float>(values, values + 6));
+  EXPECT_EQ(one_string(entries, "s", "test file", "t.npz"), "text");
+  EXPECT_EQ(one_int(entries, "i", "test file", "t.npz"), 7);
+  EXPECT_EQ(&need(entries, "s", "test file", "t.npz"), find(entries, "s"));
+  EXPECT_EQ(input_error_of([&] { need(entries, "x", "test file", "t.npz"); }), "test file has no 'x'");
+  EXPECT_EQ(input_error_of([&] { floats(entries, "m", {3, 2}, "test file", "t.npz"); }), "'m' is (2, 3), expected (3, 2)");
+  EXPECT_EQ(input_error_of([&] { one_string(entries, "two", "test file", "t.npz"); }), "'two' must be one string");
+  EXPECT_THROW(one_int(entries, "s", "test file", "t.npz"), InputError);
+}
+
+}  // namespace
+}  // namespace svr::npz
