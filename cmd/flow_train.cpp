@@ -35,9 +35,11 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(cli::positive_number(1));
   app.add_option("--continuity-weight", train.continuity_weight, "Weight of the continuity loss")
       ->capture_default_str()->check(cli::number_in(0, 1e6));
-  app.add_option("--context-dropout", train.context.dropout, "Probability of dropping a frame's context poses")
+  app.add_option("--context-dropout", train.context.dropout, "Probability of dropping a frame's context poses (where --context-noise applies)")
       ->capture_default_str()->check(cli::number_in(0, 1));
-  app.add_option("--context-noise", train.context.noise, "Largest standard deviation of the noise on the context poses (normalised units; each row draws its own from 0 up to it)")
+  app.add_option("--context-noise", train.context.noise, "Largest standard deviation of the noise on the context poses of the rows the linear step is fitted to, and of every training row with --rollout 0 (normalised units; each row draws its own from 0 up to it)")
+      ->capture_default_str()->check(cli::number_in(0, 10));
+  app.add_option("--rollout", train.rollout, "Train under the model's own continuation of each window, its latents the real frames' plus noise of this standard deviation (0: the data's contexts)")
       ->capture_default_str()->check(cli::number_in(0, 10));
   app.add_option("--threads", train.threads, "Threads")->capture_default_str()->check(CLI::Range(1, 64));
   app.add_option("--checkpoint", session.checkpoint, "Checkpoint file, written atomically");

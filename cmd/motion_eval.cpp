@@ -96,7 +96,8 @@ int main(int argc, char** argv) {
       const nlohmann::ordered_json about = {
           {"model", {{"file", cli::find_model(tool.options.model)}, {"preset", model.info.preset},
                      {"config", model_file::config_to_json(model.flow->config())},
-                     {"steps", model.info.training.value("steps", nlohmann::ordered_json())}}},
+                     {"steps", model.info.training.value("steps", nlohmann::ordered_json())},
+                     {"training", model.info.training}}},
           {"dataset", dataset_path},
           {"options", {{"seed", benchmark.seed}, {"temperature", benchmark.temperature}, {"takes", benchmark.takes},
                        {"sc_frames", benchmark.sc_frames}, {"long_frames", benchmark.long_frames},

@@ -141,6 +141,7 @@ _stylevr_flow_train() {
     --continuity-weight) return 0 ;;
     --context-dropout) return 0 ;;
     --context-noise) return 0 ;;
+    --rollout) return 0 ;;
     --threads) return 0 ;;
     --checkpoint) _stylevr_compgen file '' '' "$cur"; return 0 ;;
     --checkpoint-every) return 0 ;;
@@ -151,7 +152,7 @@ _stylevr_flow_train() {
     --stop-after) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --context-dropout\ --context-noise\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --stop-after -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --context-dropout\ --context-noise\ --rollout\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --stop-after -- "$cur")
     return 0
   fi
   _stylevr_compgen file '' '' "$cur"

@@ -36,9 +36,9 @@ endif
 	@echo "demo: wrote the imported clips, the dataset and the generated motions in $(OUT)/" >&2
 
 # The default model committed in models/, from the official Xia training split: the
-# command that made models/default.npz and models/default.log.jsonl (36 minutes alone on
+# command that made models/default.npz and models/default.log.jsonl (38 minutes alone on
 # two cores). Checkpoints go to $(OUT); an interrupted run continues with RESUME=1.
-TRAIN_STEPS ?= 15000
+TRAIN_STEPS ?= 12000
 TRAIN := $(BIN)/flow-train $(OUT)/xia-dataset.npz --steps $(TRAIN_STEPS) --checkpoint-every 500
 default-model: | $(OUT)
 	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz

@@ -47,6 +47,16 @@ def percent(value):
     return "–" if value is None else "%.0f%%" % (100 * value)
 
 
+def contexts(report):
+    """How the model's training contexts were made, from the training record in its file."""
+    training = report["model"].get("training") or {}
+    if training.get("rollout", 0) > 0:
+        return "own rollouts, latent noise %g" % training["rollout"]
+    if "context_noise" in training:
+        return "data's, noise up to %g" % training["context_noise"]
+    return "–"
+
+
 def machine():
     model = platform.processor() or platform.machine()
     try:
@@ -76,8 +86,9 @@ lines.append("Test clips: the test split of `%s` (%d clips, %d frames at 30 fps;
 ablations = [NAMES.get(name, name) for name, _, _ in models[1:] if not name.startswith("FlowSMM")]
 missing = [NAMES.get(name, name) for name in args.not_found.split()]
 lines.append("")
-lines.append("Ablations, each trained like the default model (`make -C examples ablations`, "
-             "`make -C examples ablations-more`): %s%s." % (
+lines.append("Ablations (`make -C examples ablations`, `make -C examples ablations-more`, each with the "
+             "default model's recipe when it was trained; the steps and training contexts columns say "
+             "which): %s%s." % (
                  ", ".join(ablations) or "none",
                  "; not trained yet: " + ", ".join(missing) if missing else ""))
 if args.classifiers and os.path.exists(args.classifiers):
@@ -88,22 +99,24 @@ if args.classifiers and os.path.exists(args.classifiers):
                      os.path.basename(args.classifiers),
                      percent(first["lines"][0].get("style_recognition", {}).get("rate")),
                      percent(first["lines"][0].get("content_recognition", {}).get("rate"))))
-lines += ["", "| model | steps | SCoeff (higher is better) | SC, cm (lower is better) | continuity, test windows "
-          "| continuity, 20 s generated | test NLL per frame |", "| --- | --- | --- | --- | --- | --- | --- |"]
+lines += ["", "| model | steps | training contexts | SCoeff (higher is better) | SC, cm (lower is better) "
+          "| continuity, test windows | continuity, 20 s generated | test NLL per frame |",
+          "| --- | --- | --- | --- | --- | --- | --- | --- |"]
 for name, r, _ in models:
     t = r["table"]
     steps = r["model"].get("steps")
-    lines.append("| %s | %s | %s | %s ± %s | %s | %s | %s |" % (
-        NAMES.get(name, name), "–" if steps is None else "{:,}".format(steps), cell(t["scoeff"]["model"], "%.3f"),
+    lines.append("| %s | %s | %s | %s | %s ± %s | %s | %s | %s |" % (
+        NAMES.get(name, name), "–" if steps is None else "{:,}".format(steps), contexts(r),
+        cell(t["scoeff"]["model"], "%.3f"),
         cell(t["sc_cm"]["mean"]), cell(t["sc_cm"]["std"]), cell(t["continuity"]["test"], "%.4f"),
         cell(t["continuity"]["long"], "%.4f"), cell(t["nll"]["test"])))
 t = first["table"]
-lines.append("| real data (reference) | | %s (normalised poses) | %s ± %s (two real takes) | | | |" % (
+lines.append("| real data (reference) | | | %s (normalised poses) | %s ± %s (two real takes) | | | |" % (
     cell(t["scoeff"]["reference"], "%.3f"), cell(t["sc_cm"]["reference"]["mean"]),
     cell(t["sc_cm"]["reference"]["std"])))
-lines.append("| each test clip restyled with itself (%s) | | | %s ± %s | | | |" % (
+lines.append("| each test clip restyled with itself (%s) | | | | %s ± %s | | | |" % (
     NAMES.get(models[0][0]), cell(t["sc_cm"]["self"]["mean"]), cell(t["sc_cm"]["self"]["std"])))
-lines.append("| FlowSMM in the paper | | 0.88 | 1.82 ± 1.40 (unit not stated) | | 14.17 (a sum, not our mean) | |")
+lines.append("| FlowSMM in the paper | | | 0.88 | 1.82 ± 1.40 (unit not stated) | | 14.17 (a sum, not our mean) | |")
 for name, r, _ in models:
     if r["options"].get("leave_out"):
         lines += ["", "%s: %s left out (%d test clips)." % (

@@ -94,6 +94,7 @@ LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name,
                            {"continuity_weight", options.train.continuity_weight},
                            {"context_dropout", options.train.context.dropout},
                            {"context_noise", options.train.context.noise},
+                           {"rollout", options.train.rollout},
                            {"seed", options.train.seed},
                            {"windows", dataset.windows.size()}};
   };

@@ -21,6 +21,8 @@ set(SVR_UNIT_TESTS
   unit/character/body_mesh_test.cpp
   unit/model/autodiff_test.cpp
   unit/model/adam_test.cpp
+  unit/model/batch_test.cpp
+  unit/model/training_test.cpp
   unit/model/flow_test.cpp
   unit/model/generation_test.cpp
   unit/model/flow_golden_test.cpp

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "model/generation.h"
 
 namespace svr {
 
@@ -62,6 +63,55 @@ ad::Var continuity_loss(const Flow& flow, const Batch& batch, std::uint64_t nois
   const ad::Var per_pair = ad::sum_cols(ad::abs(ad::sub(generated_steps, ad::constant(real_steps))));
   return ad::matmul(ad::constant(batch.pair_weight.transpose() / (pairs * static_cast<float>(batch.x.cols()))),
                     per_pair);
+}
+
+void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, float noise,
+                       std::uint64_t noise_seed) {
+  ad::NoGradGuard no_grad;
+  const FlowConfig& c = flow.config();
+  const int tau = c.context_frames, pose = c.pose_size, disp = c.displacement_size;
+  const int windows = batch.input.layout.num_sequences, modelled = batch.input.layout.frames_per_sequence;
+  if (tau == 0) return;
+  ad::Matrix condition = batch.input.condition.value();
+  const ad::Matrix z = flow.forward(ad::constant(batch.x), batch.input).z.value();
+  auto raw = [&](const ad::Matrix& values, int offset) -> Eigen::MatrixXf {
+    return (values.array().rowwise() * n.std.segment(offset, values.cols()).transpose().array()).rowwise() +
+           n.mean.segment(offset, values.cols()).transpose().array();
+  };
+  Generator generator(flow, n, windows);
+  FrameControl control{Eigen::MatrixXf(windows, disp), std::vector<Eigen::Index>(windows),
+                       std::vector<Eigen::Index>(windows)};
+  for (int w = 0; w < windows; ++w) {
+    const Eigen::RowVectorXf first = condition.row(static_cast<Eigen::Index>(w) * modelled);
+    generator.start(w, raw(first.segment(c.pose_column(0), tau * pose).reshaped<Eigen::RowMajor>(tau, pose), 0),
+                    raw(first.segment(c.displacement_column(0), tau * disp).reshaped<Eigen::RowMajor>(tau, disp), pose));
+    control.styles[w] = batch.input.styles[static_cast<size_t>(w) * modelled];
+    first.segment(c.content_column(0), c.num_contents).maxCoeff(&control.contents[w]);
+  }
+  std::mt19937_64 generator_noise(noise_seed);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  ad::Matrix own(batch.x.rows(), pose);  // each row's generated frame, normalised
+  for (int m = 0; m < modelled; ++m) {
+    ad::Matrix latents(windows, pose), displacement(windows, disp);
+    for (int w = 0; w < windows; ++w) {
+      const Eigen::Index row = static_cast<Eigen::Index>(w) * modelled + m;
+      latents.row(w) = z.row(row);
+      for (int i = 0; i < pose; ++i) latents(w, i) += noise * normal(generator_noise);
+      displacement.row(w) = condition.row(row).segment(c.displacement_column(tau), disp);
+    }
+    control.displacement = raw(displacement, pose);
+    const Eigen::MatrixXf generated = generator.next(latents, control);
+    for (int w = 0; w < windows; ++w)
+      own.row(static_cast<Eigen::Index>(w) * modelled + m) =
+          (generated.row(w) - n.mean.head(pose).transpose()).cwiseQuotient(n.std.head(pose).transpose());
+  }
+  // Row m's context frame k is the window's frame m + k: generated from frame tau on.
+  for (int w = 0; w < windows; ++w)
+    for (int m = 0; m < modelled; ++m)
+      for (int k = std::max(0, tau - m); k < tau; ++k)
+        condition.row(static_cast<Eigen::Index>(w) * modelled + m).segment(c.pose_column(k), pose) =
+            own.row(static_cast<Eigen::Index>(w) * modelled + m + k - tau);
+  batch.input.condition = ad::constant(std::move(condition));
 }
 
 float Trainer::learning_rate() const {
@@ -122,15 +172,20 @@ StepLosses Trainer::step() {
   const std::vector<int> windows = next_windows();
   const int threads = std::clamp(options_.threads, 1, static_cast<int>(windows.size()));
   std::vector<Batch> batches;
-  std::vector<std::uint64_t> noise_seeds;
+  std::vector<std::uint64_t> noise_seeds, rollout_seeds;
   const size_t per_thread = (windows.size() + threads - 1) / threads;
   for (int t = 0; t < threads; ++t) {
     const size_t begin = t * per_thread, end = std::min(windows.size(), begin + per_thread);
     const std::vector<int> part(windows.begin() + begin, windows.begin() + end);
     batches.push_back(make_batch(dataset_, normalisation_, part, options_.window_length, flow_.config(),
-                                 options_.context, &sampler_));
+                                 options_.rollout > 0 ? ContextCorruption{} : options_.context, &sampler_));
     noise_seeds.push_back(sampler_());
+    if (options_.rollout > 0) rollout_seeds.push_back(sampler_());
   }
+  auto part_losses = [&](size_t t, ad::GradientBuffer* gradients, float share) {
+    if (options_.rollout > 0) roll_out_contexts(flow_, normalisation_, batches[t], options_.rollout, rollout_seeds[t]);
+    return losses(batches[t], noise_seeds[t], gradients, share);
+  };
   // Each part's loss is a mean over its own frames: weight the parts by their frames.
   float all_frames = 0;
   for (const Batch& b : batches) all_frames += b.weight.sum();
@@ -143,13 +198,13 @@ StepLosses Trainer::step() {
   for (size_t t = 1; t < batches.size(); ++t)
     workers.emplace_back([&, t] {
       try {
-        results[t] = losses(batches[t], noise_seeds[t], &gradients[t], shares[t]);
+        results[t] = part_losses(t, &gradients[t], shares[t]);
       } catch (...) {
         errors[t] = std::current_exception();
       }
     });
   try {
-    results[0] = losses(batches[0], noise_seeds[0], &gradients[0], shares[0]);
+    results[0] = part_losses(0, &gradients[0], shares[0]);
   } catch (...) {
     errors[0] = std::current_exception();
   }

@@ -28,9 +28,16 @@ struct TrainOptions {
   // 24 in the paper, on L_con summed over the 63 channels (1,512 on the mean used here);
   // 100 keeps generated motion about as smooth as the data at temperature 0.5.
   float continuity_weight = 100.0f;
-  // In the steps and the linear step's fit. Without noise the autoregression of the fitted
-  // model diverges from its own poses within a second of generation.
+  // In the linear step's fit, and in the steps when rollout (below) is 0. Without noise the
+  // autoregression of the fitted model diverges from its own poses within a second of
+  // generation; with it alone the model learns to damp its context, and generated legs
+  // stop swinging.
   ContextCorruption context{.dropout = 0.0f, .noise = 0.4f};
+  // Above 0: each step's contexts come from the model itself. Every window is generated on
+  // from its first tau real frames, frame by frame, each from the real frame's latent plus
+  // Gaussian noise of this standard deviation, and the model learns the real frames under
+  // those contexts: it meets its own drift in training and learns to steer it back.
+  float rollout = 0.5f;
   int threads = 2;
   std::uint64_t seed = 1;
 };
@@ -55,6 +62,13 @@ double mean_negative_log_likelihood(const Flow& flow, const Dataset& dataset, co
 // (teacher-forced) context. 1 x 1; an undefined Var when the batch has no consecutive pair of
 // real frames. Differentiable unless grad mode is off.
 ad::Var continuity_loss(const Flow& flow, const Batch& batch, std::uint64_t noise_seed);
+
+// The batch's contexts replaced by the model's own continuation of each window (see
+// TrainOptions::rollout): latents of the real frames plus noise of standard deviation
+// `noise`, drawn with a generator seeded by noise_seed. The batch's rows are whole windows
+// from their first modelled frame (make_batch), its context clean.
+void roll_out_contexts(const Flow& flow, const Normalisation& normalisation, Batch& batch, float noise,
+                       std::uint64_t noise_seed);
 
 class Trainer {
  public:

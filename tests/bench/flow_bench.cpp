@@ -91,24 +91,30 @@ int main(int argc, char** argv) {
     }
   }
   const Dataset dataset = synthetic_dataset();
+  // Teacher-forced steps (--rollout 0), the work that torch_bench.py's PyTorch steps do, then
+  // the default steps under the model's own rollouts.
   for (const std::string name : {"default", "paper"}) {
-    FlowConfig config = bench_config(name);
-    config.num_styles = static_cast<int>(dataset.style_names.size());
-    config.num_contents = static_cast<int>(dataset.content_names.size());
-    Flow flow(config);
-    TrainOptions options;
-    options.threads = 2;
-    Trainer trainer(flow, dataset, options);
-    trainer.initialize();
-    std::vector<double> runs;
-    const int rows = options.batch_size * (options.window_length - config.context_frames);
-    for (int r = 0; r < repeats + 2; ++r) {
-      const auto start = Clock::now();
-      trainer.step();
-      runs.push_back(rows / std::chrono::duration<double>(Clock::now() - start).count());
+    for (const bool own_contexts : {false, true}) {
+      FlowConfig config = bench_config(name);
+      config.num_styles = static_cast<int>(dataset.style_names.size());
+      config.num_contents = static_cast<int>(dataset.content_names.size());
+      Flow flow(config);
+      TrainOptions options;
+      options.threads = 2;
+      if (!own_contexts) options.rollout = 0;
+      Trainer trainer(flow, dataset, options);
+      trainer.initialize();
+      std::vector<double> runs;
+      const int rows = options.batch_size * (options.window_length - config.context_frames);
+      for (int r = 0; r < repeats + 2; ++r) {
+        const auto start = Clock::now();
+        trainer.step();
+        runs.push_back(rows / std::chrono::duration<double>(Clock::now() - start).count());
+      }
+      std::printf("%s, preset %s, 2 threads, batch %d x %d frames: %.0f frames/s\n",
+                  own_contexts ? "training with own rollouts (the default)" : "training", name.c_str(),
+                  options.batch_size, options.window_length - config.context_frames, median(runs));
     }
-    std::printf("training, preset %s, 2 threads, batch %d x %d frames: %.0f frames/s\n", name.c_str(),
-                options.batch_size, options.window_length - config.context_frames, median(runs));
   }
   return 0;
 }

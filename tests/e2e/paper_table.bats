@@ -22,7 +22,7 @@ setup() {
   "$SVR_BIN/flow-train" -q --preset tiny --window 16 --batch-size 8 --steps 20 --seed 1 --context-noise 1 \
     --evaluate-every 10 dataset.npz --log models/tiny.log.jsonl -o models/tiny.npz
   "$SVR_BIN/flow-train" -q --preset tiny --window 16 --batch-size 8 --steps 20 --seed 1 --context-noise 1 \
-    --evaluate-every 10 --latent gaussian-mixture dataset.npz --log ablations/gaussian-mixture.log.jsonl \
+    --rollout 0 --evaluate-every 10 --latent gaussian-mixture dataset.npz --log ablations/gaussian-mixture.log.jsonl \
     -o ablations/gaussian-mixture.npz
   vars=(BIN="$SVR_BIN" OUT="$T/out" PAPER="$T/paper" EVAL_CLIPS="$SYN" FLOWSMM="$T/models/tiny.npz"
         CLASSIFIERS="$T/classifiers.npz" ABLATIONS="$T/ablations" EVAL_IMPORT="--test-fraction 0.3" LEAVE_OUT=)
@@ -30,8 +30,8 @@ setup() {
   [[ -f classifiers.npz ]] || fail "make classifiers wrote no classifiers.npz"
   run -0 make -s -C "$ROOT/examples" paper-table "${vars[@]}"
   table=$(cat paper/table.md)
-  [[ $table == *"| FlowSMM (default model) |"* ]] || fail "no FlowSMM row: $table"
-  [[ $table == *"| Gaussian-mixture latent |"* ]] || fail "no ablation row: $table"
+  [[ $table == *"| FlowSMM (default model) | 20 | own rollouts, latent noise 0.5 |"* ]] || fail "no FlowSMM row: $table"
+  [[ $table == *"| Gaussian-mixture latent | 20 | data's, noise up to 1 |"* ]] || fail "no ablation row: $table"
   [[ $table == *"| real data (reference) |"* ]] || fail "no real-data row: $table"
   [[ $table == *"| real data | real test clips |"* ]] || fail "no real motion row: $table"
   [[ $table == *"Made by \`make -C examples paper-table\` on "*" cores, "*" UTC"* ]] || fail "no machine or date: $table"

@@ -1,0 +1,72 @@
+#include "model/batch.h"
+
+#include <gtest/gtest.h>
+
+#include "unit/model/model_test_util.h"
+
+namespace svr {
+namespace {
+
+FlowConfig small_config() {
+  FlowConfig config;
+  config.context_frames = 4;
+  return config;
+}
+
+// The context poses of every row, minus the clean ones.
+std::vector<Eigen::MatrixXf> context_offsets(const Batch& corrupted, const Batch& clean, const FlowConfig& config) {
+  std::vector<Eigen::MatrixXf> offsets;
+  const ad::Matrix& a = corrupted.input.condition.value();
+  const ad::Matrix& b = clean.input.condition.value();
+  for (Eigen::Index row = 0; row < a.rows(); ++row) {
+    Eigen::MatrixXf offset(config.context_frames, config.pose_size);
+    for (int k = 0; k < config.context_frames; ++k)
+      offset.row(k) = a.row(row).segment(config.pose_column(k), config.pose_size) -
+                      b.row(row).segment(config.pose_column(k), config.pose_size);
+    offsets.push_back(offset);
+  }
+  return offsets;
+}
+
+TEST(Batch, RowsHoldTheContextBeforeTheirFrame) {
+  const Dataset dataset = test::random_clip(12);
+  const FlowConfig config = small_config();
+  const Batch batch = make_batch(dataset, normalisation_of(dataset), {0}, 12, config);
+  ASSERT_EQ(batch.x.rows(), 8);
+  const ad::Matrix& condition = batch.input.condition.value();
+  for (int m = 0; m < 8; ++m) {
+    EXPECT_TRUE(batch.x.row(m).isApprox(dataset.poses.row(4 + m).cast<float>()));
+    for (int k = 0; k < 4; ++k)
+      EXPECT_TRUE(condition.row(m).segment(config.pose_column(k), 63).isApprox(dataset.poses.row(m + k).cast<float>()));
+    for (int k = 0; k <= 4; ++k)
+      EXPECT_TRUE(condition.row(m).segment(config.displacement_column(k), 3)
+                      .isApprox(dataset.displacements.row(m + k).cast<float>()));
+  }
+}
+
+TEST(Batch, NoiseMovesEachContextValueOnItsOwn) {
+  const Dataset dataset = test::random_clip(40);
+  const FlowConfig config = small_config();
+  std::mt19937_64 generator(3);
+  const Batch clean = make_batch(dataset, normalisation_of(dataset), {0}, 40, config);
+  const Batch noisy = make_batch(dataset, normalisation_of(dataset), {0}, 40, config, {.noise = 0.5f}, &generator);
+  EXPECT_TRUE(noisy.x.isApprox(clean.x));
+  double difference_spread = 0;
+  for (const Eigen::MatrixXf& offset : context_offsets(noisy, clean, config)) {
+    EXPECT_LT(offset.cwiseAbs().maxCoeff(), 0.5f * 6);
+    difference_spread += (offset.bottomRows(3) - offset.topRows(3)).squaredNorm();
+  }
+  EXPECT_GT(difference_spread, 1.0);  // the velocity in the context changes
+}
+
+TEST(Batch, WithoutAGeneratorNothingIsCorrupted) {
+  const Dataset dataset = test::random_clip(20);
+  const FlowConfig config = small_config();
+  const Batch clean = make_batch(dataset, normalisation_of(dataset), {0}, 20, config);
+  const Batch same = make_batch(dataset, normalisation_of(dataset), {0}, 20, config,
+                                {.dropout = 1.0f, .noise = 1.0f});
+  EXPECT_TRUE(same.input.condition.value().isApprox(clean.input.condition.value()));
+}
+
+}  // namespace
+}  // namespace svr
