@@ -190,9 +190,8 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
                                      std::vector<Eigen::Index>(size_t(clip.num_frames), clip.style),
                                      std::vector<Eigen::Index>(size_t(clip.num_frames), clip.content));
     result.codes.codes.row(long(i)) = z.bottomRows(clip.num_frames - tau).colwise().mean().cast<double>();
-    const Eigen::MatrixXf normalised = (local.rowwise() - normalisation.mean.head(63).transpose()).array().rowwise() /
-                                       normalisation.std.head(63).transpose().array();
-    pose_codes.row(long(i)) = normalised.bottomRows(clip.num_frames - tau).colwise().mean().cast<double>();
+    pose_codes.row(long(i)) =
+        normalised(local, normalisation, 0).bottomRows(clip.num_frames - tau).colwise().mean().cast<double>();
     result.codes.clips.push_back(clip.name);
     result.codes.styles.push_back(clip.style);
   }

@@ -10,6 +10,19 @@ Normalisation normalisation_of(const Dataset& dataset) {
   return {dataset.mean.cast<float>(), dataset.std.cast<float>()};
 }
 
+ad::Matrix normalised(const Eigen::MatrixXf& raw, const Normalisation& n, int offset) {
+  const Eigen::Index width = raw.cols();
+  return (raw.rowwise() - n.mean.segment(offset, width).transpose())
+      .array()
+      .rowwise() / n.std.segment(offset, width).transpose().array();
+}
+
+Eigen::MatrixXf denormalised(const ad::Matrix& values, const Normalisation& n, int offset) {
+  const Eigen::Index width = values.cols();
+  return (values.array().rowwise() * n.std.segment(offset, width).transpose().array()).rowwise() +
+         n.mean.segment(offset, width).transpose().array();
+}
+
 Batch make_batch(const Dataset& dataset, const Normalisation& n, const std::vector<int>& windows,
                  int window_length, const FlowConfig& config, const ContextCorruption& corruption,
                  std::mt19937_64* generator) {

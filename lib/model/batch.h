@@ -20,6 +20,11 @@ struct Normalisation {
 
 Normalisation normalisation_of(const Dataset& dataset);
 
+// Rows of raw values of the channels from `offset` on (0: the pose; the pose size: the
+// displacements) in normalised units, and back.
+ad::Matrix normalised(const Eigen::MatrixXf& raw, const Normalisation& normalisation, int offset);
+Eigen::MatrixXf denormalised(const ad::Matrix& values, const Normalisation& normalisation, int offset);
+
 struct Batch {
   ad::Matrix x;                  // rows x pose_size, normalised
   FlowInput input;

@@ -6,14 +6,6 @@ namespace svr {
 
 namespace {
 
-// Rows of raw values (pose or displacement channels at `offset`) in normalised units.
-ad::Matrix normalised(const Eigen::MatrixXf& raw, const Normalisation& n, int offset) {
-  const Eigen::Index width = raw.cols();
-  return (raw.rowwise() - n.mean.segment(offset, width).transpose())
-      .array()
-      .rowwise() / n.std.segment(offset, width).transpose().array();
-}
-
 void write_labels(ad::Matrix& condition, Eigen::Index row, const FlowConfig& config, Eigen::Index style,
                   Eigen::Index content) {
   if (style < 0 || style >= config.num_styles || content < 0 || content >= config.num_contents)
@@ -70,8 +62,7 @@ Eigen::MatrixXf Generator::next(const ad::Matrix& z, const FrameControl& control
     displacements_.leftCols((tau - 1) * disp) = displacements_.rightCols((tau - 1) * disp).eval();
     displacements_.rightCols(disp) = d;
   }
-  return (x.array().rowwise() * normalisation_.std.head(pose).transpose().array()).rowwise() +
-         normalisation_.mean.head(pose).transpose().array();
+  return denormalised(x, normalisation_, 0);
 }
 
 ad::Matrix encode_clip(const Flow& flow, const Normalisation& normalisation, const Eigen::MatrixXf& poses,

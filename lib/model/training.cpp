@@ -67,24 +67,21 @@ ad::Var continuity_loss(const Flow& flow, const Batch& batch, std::uint64_t nois
 
 void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, float noise,
                        std::uint64_t noise_seed) {
-  ad::NoGradGuard no_grad;
   const FlowConfig& c = flow.config();
   const int tau = c.context_frames, pose = c.pose_size, disp = c.displacement_size;
-  const int windows = batch.input.layout.num_sequences, modelled = batch.input.layout.frames_per_sequence;
   if (tau == 0) return;
+  const int windows = batch.input.layout.num_sequences, modelled = batch.input.layout.frames_per_sequence;
+  ad::NoGradGuard no_grad;
   ad::Matrix condition = batch.input.condition.value();
   const ad::Matrix z = flow.forward(ad::constant(batch.x), batch.input).z.value();
-  auto raw = [&](const ad::Matrix& values, int offset) -> Eigen::MatrixXf {
-    return (values.array().rowwise() * n.std.segment(offset, values.cols()).transpose().array()).rowwise() +
-           n.mean.segment(offset, values.cols()).transpose().array();
-  };
   Generator generator(flow, n, windows);
   FrameControl control{Eigen::MatrixXf(windows, disp), std::vector<Eigen::Index>(windows),
                        std::vector<Eigen::Index>(windows)};
   for (int w = 0; w < windows; ++w) {
     const Eigen::RowVectorXf first = condition.row(static_cast<Eigen::Index>(w) * modelled);
-    generator.start(w, raw(first.segment(c.pose_column(0), tau * pose).reshaped<Eigen::RowMajor>(tau, pose), 0),
-                    raw(first.segment(c.displacement_column(0), tau * disp).reshaped<Eigen::RowMajor>(tau, disp), pose));
+    const ad::Matrix poses = first.segment(c.pose_column(0), tau * pose).reshaped<Eigen::RowMajor>(tau, pose);
+    const ad::Matrix moves = first.segment(c.displacement_column(0), tau * disp).reshaped<Eigen::RowMajor>(tau, disp);
+    generator.start(w, denormalised(poses, n, 0), denormalised(moves, n, pose));
     control.styles[w] = batch.input.styles[static_cast<size_t>(w) * modelled];
     first.segment(c.content_column(0), c.num_contents).maxCoeff(&control.contents[w]);
   }
@@ -99,11 +96,9 @@ void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, f
       for (int i = 0; i < pose; ++i) latents(w, i) += noise * normal(generator_noise);
       displacement.row(w) = condition.row(row).segment(c.displacement_column(tau), disp);
     }
-    control.displacement = raw(displacement, pose);
-    const Eigen::MatrixXf generated = generator.next(latents, control);
-    for (int w = 0; w < windows; ++w)
-      own.row(static_cast<Eigen::Index>(w) * modelled + m) =
-          (generated.row(w) - n.mean.head(pose).transpose()).cwiseQuotient(n.std.head(pose).transpose());
+    control.displacement = denormalised(displacement, n, pose);
+    const ad::Matrix generated = normalised(generator.next(latents, control), n, 0);
+    for (int w = 0; w < windows; ++w) own.row(static_cast<Eigen::Index>(w) * modelled + m) = generated.row(w);
   }
   // Row m's context frame k is the window's frame m + k: generated from frame tau on.
   for (int w = 0; w < windows; ++w)
