@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   cli::Tool tool("motion-eval", "Measure motion: quality, recognition, and the paper's Table I on a test split.",
                  cli::Takes{.format = false, .seed = true, .model = true});
   std::vector<std::string> inputs;
-  std::string dataset_path, classifiers_path, reference_path, json_path;
+  std::string dataset_path, classifiers_path, reference_path, json_path, speeds_option;
   bool benchmark_mode = false, train_mode = false, table = false, same_control = false, no_classifiers = false;
   BenchmarkOptions benchmark;
   ClassifierOptions training;
@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(2, 100000));
   app.add_option("--long-frames", benchmark.long_frames, "Benchmark: frames of each long generated trajectory")
       ->capture_default_str()->check(CLI::Range(32, 100000));
+  cli::add_speeds_option(app, speeds_option);
   app.add_option("--leave-out", benchmark.leave_out, "Benchmark: test clips to leave out, by file name")
       ->delimiter(',');
   app.add_option("--sliding-height", benchmark.quality.sliding_height,
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
       throw UsageError("--reference and --same-control are for motion streams");
     if ((benchmark_mode || train_mode) && dataset_path.empty())
       throw UsageError(std::string(train_mode ? "--train-classifiers" : "--benchmark") + " needs --dataset FILE");
+    if (!benchmark_mode && app.count("--speeds")) throw UsageError("--speeds is for --benchmark");
     if (!benchmark_mode && !train_mode && !dataset_path.empty())
       throw UsageError("--dataset is for --benchmark and --train-classifiers");
     if (train_mode != (app.count("--output") > 0))
@@ -91,14 +93,17 @@ int main(int argc, char** argv) {
     if (benchmark_mode) {
       benchmark.seed = tool.options.seed;
       const LoadedModel model = tool.load_model();
-      const BenchmarkResult result =
-          run_benchmark(model, dataset, classifiers, benchmark, [&](const std::string& m) { tool.log(m); });
+      std::string speeds_path;
+      const SpeedDictionary speeds = cli::load_speeds(speeds_option, &speeds_path);
+      const BenchmarkResult result = run_benchmark(model, dataset, classifiers, speeds, benchmark,
+                                                   [&](const std::string& m) { tool.log(m); });
       const nlohmann::ordered_json about = {
           {"model", {{"file", cli::find_model(tool.options.model)}, {"preset", model.info.preset},
                      {"config", model_file::config_to_json(model.flow->config())},
                      {"steps", model.info.training.value("steps", nlohmann::ordered_json())},
                      {"training", model.info.training}}},
           {"dataset", dataset_path},
+          {"speeds", speeds_path},
           {"options", {{"seed", benchmark.seed}, {"temperature", benchmark.temperature}, {"takes", benchmark.takes},
                        {"sc_frames", benchmark.sc_frames}, {"long_frames", benchmark.long_frames},
                        {"leave_out", benchmark.leave_out},

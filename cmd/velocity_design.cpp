@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
                  "or @FILE for a JSON plan")
       ->excludes(gait_option);
   app.add_option("--style", design.style, "Style of the segments that name none")->capture_default_str();
-  app.add_option("--speeds", speeds, "Speed dictionary; default $STYLEVR_SPEEDS, else the default dictionary");
+  cli::add_speeds_option(app, speeds);
   app.add_option("--speed-scale", design.speed_scale, "Factor on every segment's speed")
       ->capture_default_str()
       ->check(cli::positive_number(10));
@@ -77,8 +77,8 @@ int main(int argc, char** argv) {
       return;
     }
     const VelocityPlan plan = read_plan(plan_text, gait);
-    const std::string speeds_path = cli::find_speeds(speeds);
-    const SpeedDictionary dictionary = speed_dictionary_file::decode(cli::read_input(speeds_path), speeds_path);
+    std::string speeds_path;
+    const SpeedDictionary dictionary = cli::load_speeds(speeds, &speeds_path);
     try {
       check_plan_styles(plan, dictionary, design);
     } catch (const InputError& e) {

@@ -100,7 +100,7 @@ if args.classifiers and os.path.exists(args.classifiers):
                      percent(first["lines"][0].get("style_recognition", {}).get("rate")),
                      percent(first["lines"][0].get("content_recognition", {}).get("rate"))))
 lines += ["", "| model | steps | training contexts | SCoeff (higher is better) | SC, cm (lower is better) "
-          "| continuity, test windows | continuity, 20 s generated | test NLL per frame |",
+          "| continuity, test windows | continuity, 20 s designed paths | test NLL per frame |",
           "| --- | --- | --- | --- | --- | --- | --- | --- |"]
 for name, r, _ in models:
     t = r["table"]
@@ -132,7 +132,7 @@ lines += ["", "## Motion", "",
           "diversity, cm |",
           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
 WHAT = {"real": "real test clips", "generated": "generated along the test controls",
-        "transferred": "style transfer (SC's pairs)", "long": "generated, 20 s trajectories"}
+        "transferred": "style transfer (SC's pairs)", "long": "generated, 20 s designed paths"}
 
 
 def motion_row(model, line):

@@ -9,6 +9,7 @@
 
 #include "cmd/common/output.h"
 #include "core/error.h"
+#include "formats/speed_dictionary_file.h"
 
 namespace svr::cli {
 
@@ -74,6 +75,16 @@ std::string find_model(const std::string& option) {
 
 std::string find_speeds(const std::string& option) {
   return find_default_file(option, {"speed dictionary", "--speeds", "STYLEVR_SPEEDS", "default.speeds.json"});
+}
+
+void add_speeds_option(CLI::App& app, std::string& speeds) {
+  app.add_option("--speeds", speeds, "Speed dictionary; default $STYLEVR_SPEEDS, else the default dictionary");
+}
+
+SpeedDictionary load_speeds(const std::string& option, std::string* path) {
+  const std::string file = find_speeds(option);
+  if (path) *path = file;
+  return speed_dictionary_file::decode(read_input(file), file);
 }
 
 std::string find_classifiers(const std::string& option) {

@@ -24,6 +24,7 @@
 #include "formats/model_file.h"
 #include "kinematics/contacts.h"
 #include "formats/motion_stream.h"
+#include "kinematics/speed_dictionary.h"
 
 namespace svr::cli {
 
@@ -63,9 +64,12 @@ std::string find_default_file(const std::string& option, const DefaultFile& file
 
 // The model file a tool uses: --model, else $STYLEVR_MODEL, else default.npz (above).
 std::string find_model(const std::string& option);
-// The speed dictionary (velocity-design): --speeds, else $STYLEVR_SPEEDS, else
-// default.speeds.json (above).
+// The speed dictionary (velocity-design, and motion-eval's designed paths): --speeds, else
+// $STYLEVR_SPEEDS, else default.speeds.json (above).
 std::string find_speeds(const std::string& option);
+void add_speeds_option(CLI::App& app, std::string& speeds);
+// The dictionary of find_speeds(option), read and checked; `path`, when given, gets its file.
+SpeedDictionary load_speeds(const std::string& option, std::string* path = nullptr);
 
 // The classifiers of the evaluation (motion-eval): --classifiers, else $STYLEVR_CLASSIFIERS,
 // else default.classifiers.npz (above).

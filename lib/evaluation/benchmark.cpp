@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "core/text.h"
 #include "evaluation/clustering.h"
+#include "kinematics/velocity_design.h"
 #include "model/generation.h"
 #include "model/training.h"
 #include "synthesis/synthesis.h"
@@ -29,16 +30,24 @@ Motion first_frames(const Motion& motion, int frames) {
   return out;
 }
 
-// A locomotion control of `frames` frames: the clip's displacements from its second frame on
-// (the first has none), looped, with its labels.
-Motion long_control(const Motion& clip, int frames) {
+// The control a user's straight path gets from velocity design (kinematics/velocity_design.h):
+// `frames` frames of a walk or run from rest along +z, in `style`, at the dictionary's typical
+// speed; the path is long enough that the motion never reaches its end.
+Motion designed_control(const SpeedDictionary& speeds, const GaitStatistics& gait, int frames, double fps) {
+  VelocityOptions velocity;
+  velocity.style = gait.style;
+  velocity.fps = fps;
+  const double seconds = frames / fps;
+  Poses path(2, 3);
+  path << 0, 0, 0, 0, gait.speed * seconds + 1.0, 0;
+  PlanSegment segment;
+  segment.gait = *gait_from_name(gait.content);
+  const VelocityDesign design = design_velocity(path, {segment}, speeds, velocity);
   Motion control;
-  control.fps = clip.fps;
-  const Eigen::Index period = std::max(1, clip.num_frames() - 1);
-  control.displacements = FrameMatrix::Zero(frames, 3);
-  for (int t = 1; t < frames; ++t) control.displacements.row(t) = clip.displacements.row(1 + (t - 1) % period);
-  control.style = LabelTrack::constant(clip.style->names[size_t(clip.style->index[0])], frames);
-  control.content = LabelTrack::constant(clip.content->names[size_t(clip.content->index[0])], frames);
+  control.fps = fps;
+  control.displacements = design.displacements.topRows(frames).cast<float>();
+  control.style = LabelTrack::constant(gait.style, frames);
+  control.content = LabelTrack::constant(gait.content, frames);
   return control;
 }
 
@@ -138,8 +147,8 @@ Recognition recognise(const Classifier& classifier, const std::vector<Motion>& m
 }
 
 BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
-                              const std::vector<Classifier>& classifiers, const BenchmarkOptions& options,
-                              const std::function<void(const std::string&)>& progress) {
+                              const std::vector<Classifier>& classifiers, const SpeedDictionary& speeds,
+                              const BenchmarkOptions& options, const std::function<void(const std::string&)>& progress) {
   auto say = [&](const std::string& message) {
     if (progress) progress(message);
   };
@@ -177,6 +186,18 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
     result.test_frames += real.back().num_frames();
   }
   result.test_clips = static_cast<long>(test.size());
+  // The long trajectories' test clips, checked before the measures take their time.
+  std::vector<size_t> long_sources;
+  std::vector<const GaitStatistics*> long_gaits;
+  for (size_t i = 0; i < real.size(); ++i)
+    if (std::find(options.long_contents.begin(), options.long_contents.end(), contents[i]) != options.long_contents.end())
+      if (const GaitStatistics* gait = speeds.find(styles[i], contents[i]); gait && gait_from_name(contents[i])) {
+        long_sources.push_back(i);
+        long_gaits.push_back(gait);
+      }
+  if (long_sources.empty())
+    throw InputError("no walk or run test clip has its style in the speed dictionary (styles " + join(speeds.styles()) +
+                     "), so no path can be timed for the long trajectories");
   const Normalisation& normalisation = model.info.normalisation;
 
   say("style codes of " + std::to_string(test.size()) + " test clips");
@@ -284,13 +305,8 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   Line transferred_line = quality_line("transferred", transferred, transferred_bones, options.quality);
   add_recognition(transferred_line, classifiers, transferred, transferred_styles, transferred_contents);
 
-  std::vector<size_t> long_sources;
-  for (size_t i = 0; i < real.size(); ++i)
-    if (std::find(options.long_contents.begin(), options.long_contents.end(), contents[i]) != options.long_contents.end())
-      long_sources.push_back(i);
-  if (long_sources.empty())
-    for (size_t i = 0; i < real.size(); ++i) long_sources.push_back(i);
-  say(std::to_string(long_sources.size()) + " trajectories of " + std::to_string(options.long_frames) + " frames");
+  say(std::to_string(long_sources.size()) + " designed trajectories of " + std::to_string(options.long_frames) +
+      " frames");
   std::vector<Motion> long_motions;
   std::vector<std::vector<double>> long_bones;
   std::vector<std::string> long_styles, long_contents;
@@ -305,7 +321,9 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
     SampleOptions sample;
     sample.temperature = options.temperature;
     sample.seed = options.seed * 1000003u + 500000u + i;
-    Motion motion = std::move(sample_motions(model, long_control(real[i], options.long_frames), sample).front());
+    Motion motion = std::move(
+        sample_motions(model, designed_control(speeds, *long_gaits[k], options.long_frames, dataset.fps), sample)
+            .front());
     const LocalMotion local = local_motion(motion);
     const DatasetClip& source = dataset.clips[size_t(test[i])];
     const int first = static_cast<int>(k) * options.long_frames;

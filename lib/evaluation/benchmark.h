@@ -16,14 +16,16 @@
 //          test clip restyled with itself, what the transfer alone loses.
 // continuity  L_con of eq. 17 exactly as training computes it (model/training.h,
 //          continuity_loss): teacher-forced on the test windows; and with the model's own
-//          long trajectories (generated for `long_frames` frames along each locomotion test
-//          clip's displacements, looped) standing in for the data.
+//          long trajectories (below) standing in for the data.
 // NLL      test NLL per modelled frame (mean_negative_log_likelihood), normalised units.
 // lines    motion quality (evaluation/quality.h) and recognition by the classifiers of: the
 //          real test clips (the reference), motion generated along each test clip's own
 //          control (`takes` takes each, temperature `temperature`), the transfers of SC, and
-//          the long trajectories. Diversity between the takes of one control; for the real
-//          clips, between test clips of the same style and content.
+//          the long trajectories: for each walk or run test clip, `long_frames` frames
+//          generated along a straight path timed from rest by velocity design
+//          (kinematics/velocity_design.h) in the clip's style and gait, the control a user's
+//          drawn path gets. Diversity between the takes of one control; for the real clips,
+//          between test clips of the same style and content.
 #pragma once
 
 #include <cstdint>
@@ -34,6 +36,7 @@
 
 #include "evaluation/quality.h"
 #include "formats/model_file.h"
+#include "kinematics/speed_dictionary.h"
 #include "model/classifier.h"
 
 namespace svr {
@@ -43,8 +46,7 @@ struct BenchmarkOptions {
   int takes = 5;             // generated takes per control
   int sc_frames = 160;       // frames of each transfer measured (the paper's 160)
   int long_frames = 600;     // frames of each long trajectory (20 s at 30 fps)
-  // Contents whose test clips give the long trajectories; when none of them is among the
-  // dataset's contents, every test clip does.
+  // Contents whose test clips give the long trajectories: gaits of velocity design.
   std::vector<std::string> long_contents = {"walk", "run"};
   // Test clips left out, by name (the Xia data's two test clips that copy training clips);
   // a name that is no test clip is an InputError.
@@ -117,10 +119,13 @@ struct LocalMotion {
 LocalMotion local_motion(const Motion& motion);
 
 // Runs everything. The dataset's label names must be the model's (InputError otherwise);
-// without classifiers the lines have no recognition. `progress`, when given, hears one line
+// `speeds` times the long trajectories' paths, and must have the (style, content) of at least
+// one walk or run test clip (InputError otherwise); without classifiers the lines have no
+// recognition. `progress`, when given, hears one line
 // per stage.
 BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
-                              const std::vector<Classifier>& classifiers, const BenchmarkOptions& options,
+                              const std::vector<Classifier>& classifiers, const SpeedDictionary& speeds,
+                              const BenchmarkOptions& options,
                               const std::function<void(const std::string&)>& progress = {});
 
 }  // namespace svr

@@ -107,7 +107,9 @@ print("ok")' again.npz
     and .lines[0].style_recognition.rate == 1 and .lines[0].jitter_ratio == 1
     and .lines[1].motions == 2 * .test.clips and .lines[1].diversity_cm > 0
     and (.lines[1].style_recognition.confusion | length) == 3
-    and (.style_codes.clips | length) == .test.clips and .options.takes == 2' a.json
+    and (.style_codes.clips | length) == .test.clips and .options.takes == 2
+    and (.speeds | endswith("default.speeds.json"))
+    and .lines[3].motions > 0 and .lines[3].frames == 60 * .lines[3].motions' a.json
   run -0 evaluate -q --benchmark --dataset "$DATASET" -m "$TINY" -n 2 --long-frames 60 --json b.json
   cmp a.json b.json
   # A test clip left out.
@@ -132,6 +134,18 @@ print("ok")' again.npz
   assert_usage_line "needs -o FILE"
   run --separate-stderr evaluate --benchmark --dataset "$DATASET" "$CLIP"
   assert_failure 2
+  run --separate-stderr evaluate "$CLIP" --same-control
+  assert_failure 2
+  assert_usage_line "two or more"
+  run --separate-stderr evaluate "$CLIP" --speeds x.json
+  assert_failure 2
+  assert_usage_line "--speeds is for --benchmark"
+  # A dictionary without the synthetic test clips' styles cannot time their paths.
+  jq '.entries |= map(select(.style == "angry"))' "$E2E_DIR/../../examples/models/default.speeds.json" >angry.speeds.json
+  run --separate-stderr evaluate -q --benchmark --dataset "$DATASET" -m "$TINY" --speeds angry.speeds.json --json out.json
+  assert_failure 1
+  assert_error_line "" "no walk or run test clip has its style in the speed dictionary"
+  assert_no_output_file . out.json
   run --separate-stderr evaluate "$CLIP" --same-control
   assert_failure 2
   assert_usage_line "two or more"

@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "evaluation_test_util.h"
 #include "evaluation/report.h"
+#include "kinematics/speed_dictionary.h"
 #include "model/training.h"
 
 namespace svr {
@@ -17,6 +18,22 @@ BenchmarkOptions quick() {
   options.takes = 2;
   options.long_frames = 60;
   return options;
+}
+
+// The synthetic data's own speeds. Its clips never change speed or turn, so the bounds on
+// both are set to a walk's.
+const SpeedDictionary& speeds() {
+  static const SpeedDictionary d = [] {
+    SpeedDictionary measured = measure_speed_dictionary(test::synthetic_dataset());
+    for (GaitStatistics& entry : measured.entries) {
+      entry.acceleration = 1.0;
+      entry.lateral_acceleration = 1.0;
+      entry.turning_rate = 1.0;
+    }
+    measured.validate();
+    return measured;
+  }();
+  return d;
 }
 
 std::vector<Classifier> classifiers() {
@@ -41,7 +58,7 @@ TEST(DatasetMotion, RebuildsTheClipAlongItsDisplacements) {
 TEST(Benchmark, MeasuresTheTinyModelOnTheSyntheticTestClips) {
   const LoadedModel model = test::tiny_model();
   const Dataset& dataset = test::synthetic_dataset();
-  const BenchmarkResult r = run_benchmark(model, dataset, classifiers(), quick());
+  const BenchmarkResult r = run_benchmark(model, dataset, classifiers(), speeds(), quick());
   long test_clips = 0;
   for (const DatasetClip& clip : dataset.clips) test_clips += clip.test;
   EXPECT_EQ(r.test_clips, test_clips);
@@ -63,6 +80,13 @@ TEST(Benchmark, MeasuresTheTinyModelOnTheSyntheticTestClips) {
   EXPECT_GT(r.lines[1].diversity, 0);
   EXPECT_EQ(r.lines[2].motions, r.sc.count);
   EXPECT_EQ(r.sc_self.count, test_clips);
+  long locomotion = 0;  // the long trajectories: one per walk or run test clip
+  for (const DatasetClip& clip : dataset.clips)
+    locomotion += clip.test && speeds().find(dataset.style_names[size_t(clip.style)],
+                                             dataset.content_names[size_t(clip.content)]);
+  ASSERT_GT(locomotion, 0);
+  EXPECT_EQ(r.lines[3].motions, locomotion);
+  EXPECT_EQ(r.lines[3].quality.frames, locomotion * quick().long_frames);
   EXPECT_GE(r.sc_self.mean, 0);
   for (const Line& line : r.lines) {
     ASSERT_TRUE(line.style && line.content) << line.name;
@@ -72,14 +96,20 @@ TEST(Benchmark, MeasuresTheTinyModelOnTheSyntheticTestClips) {
   EXPECT_DOUBLE_EQ(r.lines[0].style->rate(), 1.0);
   EXPECT_EQ(r.codes.projection.rows(), test_clips);
   // The same run gives the same numbers.
-  const BenchmarkResult again = run_benchmark(model, dataset, classifiers(), quick());
+  const BenchmarkResult again = run_benchmark(model, dataset, classifiers(), speeds(), quick());
   EXPECT_EQ(report_json(again, {}).dump(), report_json(r, {}).dump());
 }
 
 TEST(Benchmark, RefusesADatasetWithOtherLabels) {
   Dataset other = test::synthetic_dataset();
   other.style_names[0] = "angry";
-  EXPECT_THROW(run_benchmark(test::tiny_model(), other, {}, quick()), InputError);
+  EXPECT_THROW(run_benchmark(test::tiny_model(), other, {}, speeds(), quick()), InputError);
+}
+
+TEST(Benchmark, RefusesASpeedDictionaryWithoutTheTestClipsGaits) {
+  SpeedDictionary other = speeds();
+  for (GaitStatistics& entry : other.entries) entry.style = "angry";
+  EXPECT_THROW(run_benchmark(test::tiny_model(), test::synthetic_dataset(), {}, other, quick()), InputError);
 }
 
 TEST(Recognise, CountsIntendedAgainstRecognisedAndRefusesAnUnknownLabel) {
