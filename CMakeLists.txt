@@ -53,6 +53,7 @@ add_library(svr_kinematics STATIC
   lib/kinematics/skeleton21.cpp
   lib/kinematics/root_frame.cpp
   lib/kinematics/contacts.cpp
+  lib/kinematics/gait_clock.cpp
   lib/kinematics/clip.cpp
   lib/kinematics/augment.cpp
   lib/kinematics/resample.cpp

@@ -6,6 +6,7 @@
 #include "cmd/common/output.h"
 #include "core/error.h"
 #include "formats/dataset_file.h"
+#include "kinematics/gait_clock.h"
 #include "formats/training_session.h"
 
 int main(int argc, char** argv) {
@@ -14,7 +15,7 @@ int main(int argc, char** argv) {
                  cli::Takes{.input = true, .output = true, .format = false, .seed = true});
   SessionOptions session;
   std::string latent = "student-t-mixture";
-  bool single_actnorm = false, global_attention = false, no_linear_step = false;
+  bool single_actnorm = false, global_attention = false, no_linear_step = false, no_gait_clock = false;
   CLI::App& app = tool.app;
   app.add_option("dataset", tool.options.input, "Dataset file (NPZ)")->excludes(app.get_option("--input"));
   app.add_option("--preset", session.preset, "Architecture: default, paper or tiny")
@@ -24,6 +25,8 @@ int main(int argc, char** argv) {
   app.add_flag("--single-actnorm", single_actnorm, "One actnorm for all styles (ablation)");
   app.add_flag("--global-attention", global_attention, "Attention over the whole window (ablation)");
   app.add_flag("--no-linear-step", no_linear_step, "Without the linear-Gaussian first step (ablation)");
+  app.add_flag("--no-gait-clock", no_gait_clock,
+               "Without the gait clock beside the displacements in the control (the models before it)");
   TrainOptions& train = session.train;
   app.add_option("--steps", train.steps, "Optimisation steps")->capture_default_str()->check(CLI::Range(1, 10000000));
   app.add_option("--batch-size", train.batch_size, "Windows per step")->capture_default_str()->check(CLI::Range(1, 100000));
@@ -63,6 +66,8 @@ int main(int argc, char** argv) {
     session.config.multi_actnorm = !single_actnorm;
     session.config.local_attention = !global_attention;
     session.config.linear_step = !no_linear_step;
+    session.config.gait_clock = !no_gait_clock;
+    session.config.displacement_size = no_gait_clock ? 3 : 3 + kClockFeatures;
     session.config.seed = tool.options.seed;
     train.seed = tool.options.seed;
     const std::string where = tool.options.input == "-" ? "stdin" : tool.options.input;

@@ -152,7 +152,7 @@ _stylevr_flow_train() {
     --stop-after) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --context-dropout\ --context-noise\ --rollout\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --stop-after -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --no-gait-clock\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --context-dropout\ --context-noise\ --rollout\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --stop-after -- "$cur")
     return 0
   fi
   _stylevr_compgen file '' '' "$cur"
@@ -214,6 +214,7 @@ _stylevr_motion_eval() {
     --temperature) return 0 ;;
     --sc-frames) return 0 ;;
     --long-frames) return 0 ;;
+    --speeds) return 0 ;;
     --leave-out) _stylevr_compgen file '' '' "$cur"; return 0 ;;
     --sliding-height) return 0 ;;
     --contact-speed) return 0 ;;
@@ -221,7 +222,7 @@ _stylevr_motion_eval() {
     --classifier-steps) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --sc-frames\ --long-frames\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --classifier-steps -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --classifier-steps -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"

@@ -48,12 +48,14 @@ def percent(value):
 
 
 def contexts(report):
-    """How the model's training contexts were made, from the training record in its file."""
+    """How the model's training contexts were made, from the training record in its file, and
+    whether its control has the gait clock."""
     training = report["model"].get("training") or {}
+    clock = ", gait clock" if report["model"].get("config", {}).get("gait_clock") else ""
     if training.get("rollout", 0) > 0:
-        return "own rollouts, latent noise %g" % training["rollout"]
+        return "own rollouts, latent noise %g%s" % (training["rollout"], clock)
     if "context_noise" in training:
-        return "data's, noise up to %g" % training["context_noise"]
+        return "data's, noise up to %g%s" % (training["context_noise"], clock)
     return "–"
 
 

@@ -32,6 +32,7 @@ ad::Matrix read_matrix(const npz::Entries& entries, const std::string& name, Eig
 Json config_to_json(const FlowConfig& c) {
   return {{"pose_size", c.pose_size},
           {"displacement_size", c.displacement_size},
+          {"gait_clock", c.gait_clock},
           {"num_styles", c.num_styles},
           {"num_contents", c.num_contents},
           {"context_frames", c.context_frames},
@@ -55,6 +56,7 @@ FlowConfig config_from_json(const Json& j, const std::string& where) {
   try {
     c.pose_size = j.at("pose_size");
     c.displacement_size = j.at("displacement_size");
+    c.gait_clock = j.value("gait_clock", false);  // files before the clock have none
     c.num_styles = j.at("num_styles");
     c.num_contents = j.at("num_contents");
     c.context_frames = j.at("context_frames");
@@ -113,6 +115,10 @@ std::string encode(const ModelInfo& info, const Flow& flow, const TrainerState* 
     e.emplace_back("start_poses", matrix_array(poses));
     e.emplace_back("start_displacements", matrix_array(displacements));
   }
+  if (flow.config().gait_clock) {
+    e.emplace_back("gait_rate", matrix_array(info.cadence.rate.cast<float>()));
+    e.emplace_back("gait_speed", matrix_array(info.cadence.speed.cast<float>()));
+  }
   for (const auto& [name, var] : flow.parameters().all()) e.emplace_back("param/" + name, matrix_array(var.value()));
   if (state) {
     const std::int32_t step = state->adam_step;
@@ -154,8 +160,9 @@ LoadedModel decode(std::string_view bytes, const std::string& where) {
                      std::to_string(info.style_names.size()) + " and " + std::to_string(info.content_names.size()), where);
   for (auto [name, target] : {std::pair{"normalisation_mean", &info.normalisation.mean},
                                std::pair{"normalisation_std", &info.normalisation.std}}) {
-    const std::vector<float> values = npz::floats(entries, name, {kNumChannels}, kFile, where);
-    *target = Eigen::Map<const Eigen::VectorXf>(values.data(), kNumChannels);
+    const int channels = flow_config.pose_size + flow_config.displacement_size;
+    const std::vector<float> values = npz::floats(entries, name, {size_t(channels)}, kFile, where);
+    *target = Eigen::Map<const Eigen::VectorXf>(values.data(), channels);
   }
   if (!(info.normalisation.std.array() > 0).all())
     throw InputError("normalisation_std holds a value that is not positive", where);
@@ -163,6 +170,13 @@ LoadedModel decode(std::string_view bytes, const std::string& where) {
   model.flow->set_latent_means(read_matrix(entries, "latent_means", flow_config.num_styles, flow_config.pose_size, where));
   for (const auto& [name, var] : model.flow->parameters().all())
     var.mutable_value() = read_matrix(entries, "param/" + name, var.rows(), var.cols(), where);
+  if (flow_config.gait_clock) {
+    info.cadence.rate = read_matrix(entries, "gait_rate", flow_config.num_styles, flow_config.num_contents, where).cast<double>();
+    info.cadence.speed = read_matrix(entries, "gait_speed", flow_config.num_styles, flow_config.num_contents, where).cast<double>();
+    if (!info.cadence.rate.allFinite() || !info.cadence.speed.allFinite() || (info.cadence.rate.array() < 0).any() ||
+        (info.cadence.speed.array() < 0).any())
+      throw InputError("gait_rate and gait_speed must hold finite values, none negative", where);
+  }
   if (npz::find(entries, "start_labels")) {
     const npy::Array& array = npz::need(entries, "start_labels", kFile, where);
     if (array.shape.size() != 2 || array.shape[1] != 2)

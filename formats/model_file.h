@@ -3,14 +3,19 @@
 //   format "stylevr-model" (str), version (int32)
 //   config (str): JSON of every hyper-parameter (model/config.h), the preset's name
 //   style_names, content_names (str): the labels, in the index order of the model
-//   normalisation_mean, normalisation_std (float32, 66): the dataset statistics (pose
-//     channels, then dx, dz, dyaw) that the model's inputs are normalised by
+//   normalisation_mean, normalisation_std (float32, 63 + displacement_size): the dataset
+//     statistics (pose channels, then dx, dz, dyaw) that the model's inputs are normalised
+//     by; for a gait clock model, then 0 and 1 for the clock's two values (left as they are)
 //   latent_means (float32, styles x 63): the fixed means of the latent components
 //   training (str): JSON of the training data summary, options, steps and losses
 //   start_labels (int32, N x 2), start_poses (float32, N x tau*63), start_displacements
 //     (float32, N x tau*3): optional; per (style, content) index pair, the first tau
 //     root-local poses (metres) and displacements of a training clip, frames in order,
-//     where generation starts (kinematics/dataset.h, start_contexts)
+//     where generation starts (kinematics/dataset.h, start_contexts); a gait clock model's
+//     displacements are tau x 5, each with its frame's clock
+//   gait_rate, gait_speed (float32, styles x contents): a gait clock model's cadence of
+//     each (style, content) in the training clips (kinematics/gait_clock.h,
+//     measure_cadence), rad per frame and m/s; 0 where none was measured
 //   param/<name> (float32, rows x cols): each tensor by canonical name
 // A checkpoint is a model file with the trainer's state as well:
 //   adam/step (int32), adam/first/<name>, adam/second/<name> (float32), sampler (str)
@@ -25,6 +30,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "kinematics/gait_clock.h"
 #include "model/batch.h"
 #include "model/flow.h"
 
@@ -38,6 +44,7 @@ struct ModelInfo {
   Normalisation normalisation;
   nlohmann::ordered_json training = nlohmann::ordered_json::object();
   std::vector<StartContext> starts;  // empty: generation starts from the mean pose
+  GaitCadence cadence;  // of a gait clock model (FlowConfig::gait_clock); else empty
 };
 
 // A checkpoint's trainer state: the optimiser's moments in parameter order, its step, and

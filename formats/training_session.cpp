@@ -43,7 +43,7 @@ std::string log_up_to(const std::string& path, int step, double& wall_seconds) {
 
 }  // namespace
 
-LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name, const SessionOptions& options,
+LoadedModel train_model(const Dataset& data, const std::string& dataset_name, const SessionOptions& options,
                         std::ostream& progress,
                         const std::function<void(const std::string&, const std::string&)>& write_file) {
   LoadedModel model;
@@ -51,18 +51,23 @@ LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name,
   if (!options.resume.empty()) {
     model = model_file::decode(read_file(options.resume), options.resume);
     if (!model.trainer_state) throw InputError("is a model file, not a checkpoint", options.resume);
-    if (model.info.style_names != dataset.style_names || model.info.content_names != dataset.content_names)
+    if (model.info.style_names != data.style_names || model.info.content_names != data.content_names)
       throw InputError("checkpoint was trained on other labels than this dataset's", options.resume);
     resumed = std::move(model.trainer_state);
   } else {
     FlowConfig config = options.config;
-    config.num_styles = static_cast<int>(dataset.style_names.size());
-    config.num_contents = static_cast<int>(dataset.content_names.size());
+    config.num_styles = static_cast<int>(data.style_names.size());
+    config.num_contents = static_cast<int>(data.content_names.size());
     model.flow = std::make_unique<Flow>(config);
+  }
+  const Dataset dataset = control_dataset(data, model.flow->config());
+  if (!resumed) {
     model.info.preset = options.preset;
     model.info.style_names = dataset.style_names;
     model.info.content_names = dataset.content_names;
     model.info.normalisation = normalisation_of(dataset);
+    if (model.flow->config().gait_clock)
+      model.info.cadence = measure_cadence(dataset, dataset_gait_clock(data));
   }
   Trainer trainer(*model.flow, dataset, options.train);
   if (resumed) {

@@ -8,6 +8,7 @@ set(SVR_UNIT_TESTS
   unit/kinematics/skeleton21_test.cpp
   unit/kinematics/root_frame_test.cpp
   unit/kinematics/contacts_test.cpp
+  unit/kinematics/gait_clock_test.cpp
   unit/kinematics/resample_test.cpp
   unit/kinematics/augment_test.cpp
   unit/kinematics/dataset_test.cpp

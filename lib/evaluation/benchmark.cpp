@@ -199,6 +199,8 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
     throw InputError("no walk or run test clip has its style in the speed dictionary (styles " + join(speeds.styles()) +
                      "), so no path can be timed for the long trajectories");
   const Normalisation& normalisation = model.info.normalisation;
+  // The test clips' control as the model sees it (with the gait clock of their contacts).
+  const Dataset controlled = control_dataset(dataset, flow.config());
 
   say("style codes of " + std::to_string(test.size()) + " test clips");
   result.codes.codes.resize(long(test.size()), flow.config().pose_size);
@@ -206,7 +208,7 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   for (size_t i = 0; i < test.size(); ++i) {
     const DatasetClip& clip = dataset.clips[size_t(test[i])];
     const Eigen::MatrixXf local = clip_rows(dataset.poses, clip).cast<float>();
-    const Eigen::MatrixXf displacements = clip_rows(dataset.displacements, clip).cast<float>();
+    const Eigen::MatrixXf displacements = clip_rows(controlled.displacements, clip).cast<float>();
     const ad::Matrix z = encode_clip(flow, normalisation, local, displacements,
                                      std::vector<Eigen::Index>(size_t(clip.num_frames), clip.style),
                                      std::vector<Eigen::Index>(size_t(clip.num_frames), clip.content));
@@ -229,9 +231,9 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   for (int w : windows_of(dataset, true, tau))
     if (!left_out(dataset.clips[size_t(dataset.windows[size_t(w)].clip)])) windows.push_back(w);
   result.nll_windows = static_cast<long>(windows.size());
-  result.nll = mean_negative_log_likelihood(flow, dataset, normalisation, windows, dataset.options.window);
+  result.nll = mean_negative_log_likelihood(flow, controlled, normalisation, windows, dataset.options.window);
   result.continuity_test =
-      mean_continuity(flow, dataset, normalisation, windows, dataset.options.window, options.seed, 64);
+      mean_continuity(flow, controlled, normalisation, windows, dataset.options.window, options.seed, 64);
 
   // The real line: the test clips themselves.
   Line real_line = quality_line("real", real, bones, options.quality);
@@ -316,6 +318,7 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   trajectories.content_names = dataset.content_names;
   trajectories.poses.resize(long(long_sources.size()) * options.long_frames, flow.config().pose_size);
   trajectories.displacements.resize(long(long_sources.size()) * options.long_frames, 3);
+  trajectories.contacts.resize(long(long_sources.size()) * options.long_frames, 4);
   for (size_t k = 0; k < long_sources.size(); ++k) {
     const size_t i = long_sources[k];
     SampleOptions sample;
@@ -332,6 +335,7 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
     trajectories.windows.push_back({static_cast<int>(k), 0, options.long_frames});
     trajectories.poses.middleRows(first, options.long_frames) = local.local;
     trajectories.displacements.middleRows(first, options.long_frames) = local.displacements;
+    trajectories.contacts.middleRows(first, options.long_frames) = motion.contacts->flags;
     long_motions.push_back(std::move(motion));
     long_bones.push_back(bones[i]);
     long_styles.push_back(styles[i]);
@@ -339,7 +343,7 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   }
   std::vector<int> all_trajectories;
   for (int k = 0; k < static_cast<int>(long_sources.size()); ++k) all_trajectories.push_back(k);
-  result.continuity_long = mean_continuity(flow, trajectories, normalisation, all_trajectories, options.long_frames,
+  result.continuity_long = mean_continuity(flow, control_dataset(trajectories, flow.config()), normalisation, all_trajectories, options.long_frames,
                                            options.seed + 7, 4);
   Line long_line = quality_line("long", long_motions, long_bones, options.quality);
   add_recognition(long_line, classifiers, long_motions, long_styles, long_contents);

@@ -1,6 +1,7 @@
 #include "kinematics/root_frame.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <vector>
 
@@ -31,11 +32,16 @@ Poses gaussian_smooth(const Poses& values, double sigma_frames) {
   for (double& w : kernel) w /= total;
   const Eigen::Index frames = values.rows();
   Poses smoothed = Poses::Zero(frames, values.cols());
+  // Beyond an end, the values are mirrored through the end value (2 v_0 - v_k), which keeps a
+  // straight, steady motion straight and steady up to the ends.
+  // Beyond the other end as well, for a kernel longer than the motion.
+  std::function<Eigen::RowVectorXd(Eigen::Index)> value = [&](Eigen::Index s) -> Eigen::RowVectorXd {
+    if (s < 0) return 2.0 * values.row(0) - value(-s);
+    if (s >= frames) return 2.0 * values.row(frames - 1) - value(2 * (frames - 1) - s);
+    return values.row(s);
+  };
   for (Eigen::Index t = 0; t < frames; ++t)
-    for (int k = -radius; k <= radius; ++k) {
-      const Eigen::Index source = std::clamp<Eigen::Index>(t + k, 0, frames - 1);
-      smoothed.row(t) += kernel[k + radius] * values.row(source);
-    }
+    for (int k = -radius; k <= radius; ++k) smoothed.row(t) += kernel[k + radius] * value(t + k);
   return smoothed;
 }
 

@@ -11,9 +11,11 @@ using Poses = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMa
 
 struct RootFrameOptions {
   // Gaussian smoothing of the hips' floor projection and of the facing direction, in
-  // seconds (standard deviation). The step-by-step sway stays in the pose.
-  double position_sigma_seconds = 0.1;
-  double facing_sigma_seconds = 0.2;
+  // seconds (standard deviation): long enough that the sway of each step (the hips surge
+  // at the step rate and turn at the stride rate) stays in the pose and the displacements
+  // carry the path alone, as a designed path's do (kinematics/velocity_design.h).
+  double position_sigma_seconds = 0.3;
+  double facing_sigma_seconds = 0.5;
 };
 
 // Height of the floor under a motion: the mean of the two toes' 5% height quantiles over
@@ -34,8 +36,9 @@ Poses root_from_displacements(const Poses& displacements, const Eigen::Vector3d&
 Poses to_local_poses(const Poses& world, const Poses& root);
 Poses to_world_poses(const Poses& local, const Poses& root);
 
-// Gaussian filter along frames, each column on its own, edges extended with the first and
-// last values. sigma in frames; sigma <= 0 returns the input.
+// Gaussian filter along frames, each column on its own, the values beyond each end mirrored
+// through the end value (2 v_0 - v_k), so that a steady linear motion is kept as it is up to
+// the ends. sigma in frames; sigma <= 0 returns the input.
 Poses gaussian_smooth(const Poses& values, double sigma_frames);
 
 }  // namespace svr

@@ -8,9 +8,9 @@
 // and turning magnitudes, so they would only count each capture four times):
 //   v_t = |(dx_t, dz_t)| * fps   speed of the root on the floor, m/s
 //   w_t = dyaw_t * fps           turning rate, rad/s
-// on the clip's interior frames only: the root is Gaussian-smoothed with edges extended
-// (kinematics/root_frame.h, sigma 0.1 s), which slows the first and last few frames of
-// every clip by up to half; `edge_frames` (6, two sigmas at 30 fps) leaves that out.
+// on the clip's interior frames only: the root is Gaussian-smoothed with the values beyond
+// the clip's ends mirrored through the end value (kinematics/root_frame.h), an
+// extrapolation; `edge_frames` (6, 0.2 s at 30 fps) leaves it out.
 // Percentiles interpolate linearly between order statistics (numpy's default).
 #pragma once
 

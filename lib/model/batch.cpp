@@ -3,11 +3,24 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "kinematics/gait_clock.h"
 
 namespace svr {
 
 Normalisation normalisation_of(const Dataset& dataset) {
   return {dataset.mean.cast<float>(), dataset.std.cast<float>()};
+}
+
+Dataset control_dataset(const Dataset& dataset, const FlowConfig& config) {
+  Dataset out = dataset;
+  if (!config.gait_clock) return out;
+  out.displacements.resize(dataset.displacements.rows(), 3 + kClockFeatures);
+  out.displacements << dataset.displacements, clock_features(dataset_gait_clock(dataset));
+  out.mean.resize(dataset.mean.size() + kClockFeatures);
+  out.mean << dataset.mean, Eigen::VectorXd::Zero(kClockFeatures);
+  out.std.resize(dataset.std.size() + kClockFeatures);
+  out.std << dataset.std, Eigen::VectorXd::Ones(kClockFeatures);
+  return out;
 }
 
 ad::Matrix normalised(const Eigen::MatrixXf& raw, const Normalisation& n, int offset) {
@@ -28,6 +41,9 @@ Batch make_batch(const Dataset& dataset, const Normalisation& n, const std::vect
                  std::mt19937_64* generator) {
   const int tau = config.context_frames, pose = config.pose_size, disp = config.displacement_size;
   const int modelled = window_length - tau;
+  if (dataset.displacements.cols() != disp)
+    throw InputError("the dataset has " + std::to_string(dataset.displacements.cols()) +
+                     " control values per frame, the model " + std::to_string(disp) + " (control_dataset)");
   if (modelled < 1)
     throw UsageError("window length " + std::to_string(window_length) + " leaves no frame after the " +
                      std::to_string(tau) + " context frames");

@@ -20,6 +20,12 @@ struct Normalisation {
 
 Normalisation normalisation_of(const Dataset& dataset);
 
+// The dataset as a model of `config` sees it: for a gait clock model (FlowConfig::gait_clock),
+// each frame's displacement followed by its gait clock (kinematics/gait_clock.h,
+// dataset_gait_clock) and the statistics followed by 0 and 1 for the clock, which is left as
+// it is; otherwise the dataset as it is.
+Dataset control_dataset(const Dataset& dataset, const FlowConfig& config);
+
 // Rows of raw values of the channels from `offset` on (0: the pose; the pose size: the
 // displacements) in normalised units, and back.
 ad::Matrix normalised(const Eigen::MatrixXf& raw, const Normalisation& normalisation, int offset);

@@ -1,6 +1,7 @@
 #include "model/config.h"
 
 #include "core/error.h"
+#include "kinematics/gait_clock.h"
 
 namespace svr {
 
@@ -9,6 +10,9 @@ void FlowConfig::validate() const {
     if (!ok) throw UsageError("model configuration: " + what);
   };
   check(pose_size >= 2 && displacement_size >= 0, "pose_size must be at least 2");
+  check(!gait_clock || displacement_size == 3 + kClockFeatures,
+        "a gait clock model's control has the 3 displacement values and the clock's " +
+            std::to_string(kClockFeatures) + " per frame");
   check(num_styles >= 1 && num_contents >= 1, "there must be at least one style and one content");
   check(context_frames >= 1, "context_frames (tau) must be at least 1");
   check(num_steps >= 1 && num_layers >= 1, "num_steps and num_layers must be at least 1");

@@ -26,8 +26,8 @@ struct TrainOptions {
   // The linear step starts at its least-squares fit: a smaller rate keeps it near there.
   float linear_step_rate = 0.1f;
   // 24 in the paper, on L_con summed over the 63 channels (1,512 on the mean used here);
-  // 100 keeps generated motion about as smooth as the data at temperature 0.5.
-  float continuity_weight = 100.0f;
+  // with the gait clock, 300 gives steadier steps than 100 (flow-train(1)).
+  float continuity_weight = 300.0f;
   // In the linear step's fit, and in the steps when rollout (below) is 0. Without noise the
   // autoregression of the fitted model diverges from its own poses within a second of
   // generation; with it alone the model learns to damp its context, and generated legs

@@ -8,6 +8,9 @@
 #include "core/error.h"
 #include "core/text.h"
 #include "kinematics/clip.h"
+#include "kinematics/contacts.h"
+#include "kinematics/gait_clock.h"
+#include "kinematics/skeleton21.h"
 #include "model/generation.h"
 
 namespace svr {
@@ -52,6 +55,35 @@ void start_from_model(Generator& generator, const ModelInfo& info, int sequences
 }
 
 int warmup_frames(int option, const FlowConfig& config) { return option < 0 ? config.context_frames : option; }
+
+// The control rows of a model: the displacements (frames x 3), then for a gait clock model
+// the features of `clock` (frames x 2, kinematics/gait_clock.h).
+Eigen::MatrixXf model_control(const FlowConfig& config, const Poses& displacements, const Poses& clock) {
+  if (!config.gait_clock) return displacements.cast<float>();
+  Eigen::MatrixXf rows(displacements.rows(), config.displacement_size);
+  rows << displacements.cast<float>(), clock_features(clock).cast<float>();
+  return rows;
+}
+
+// A recorded motion's clock, from its stream's foot contacts (bvh-import's, as in the
+// training data), else from those detected on its world positions.
+Poses recorded_clock(const Motion& motion) {
+  bool own = motion.contacts && motion.contacts->flags.rows() == motion.num_frames() &&
+             motion.contacts->joints.size() == skeleton21::kFootJoints.size();
+  for (size_t k = 0; own && k < skeleton21::kFootJoints.size(); ++k)
+    own = motion.contacts->joints[k] == skeleton21::kJointNames[size_t(skeleton21::kFootJoints[k])];
+  return gait_clock(own ? motion.contacts->flags : detect_contacts(motion.positions.cast<double>(), motion.fps),
+                    motion.fps);
+}
+
+// Where the start context leaves the clock: the phase of its last frame (0 when it has no
+// running clock, or there is no start context).
+double start_phase(const ModelInfo& info, Eigen::Index style, Eigen::Index content) {
+  const StartContext* s = find_start(info, style, content);
+  if (!s || s->displacements.cols() < 5) return 0.0;
+  const Eigen::RowVectorXd last = s->displacements.bottomRows(1).middleCols(3, 2);
+  return clock_runs(last) ? clock_phase(last) : 0.0;
+}
 
 LabelTrack track_of(const std::vector<Eigen::Index>& indices, const std::vector<std::string>& names) {
   LabelTrack track;
@@ -104,24 +136,41 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
   }
   Generator generator(flow, model.info.normalisation, takes);
   start_from_model(generator, model.info, takes, styles[0], contents[0]);
+  // The warm-up frames repeat the control of frame 1 (or 0), then the control's own frames.
+  const int warmup = warmup_frames(options.warmup_frames, config);
+  const int steps = warmup + frames;
+  auto source = [&](int i) { return i < warmup ? std::min(1, frames - 1) : i - warmup; };
+  Poses displacements(steps, 3);
+  std::vector<Eigen::Index> step_styles, step_contents;
+  for (int i = 0; i < steps; ++i) {
+    displacements.row(i) = control.displacements.row(source(i)).head<3>().cast<double>();
+    step_styles.push_back(styles[size_t(source(i))]);
+    step_contents.push_back(contents[size_t(source(i))]);
+  }
+  const Eigen::MatrixXf control_rows = model_control(
+      config, displacements,
+      config.gait_clock ? designed_clock(model.info.cadence, displacements, step_styles, step_contents, control.fps,
+                                         start_phase(model.info, styles[0], contents[0]))
+                        : Poses());
   FrameControl frame{Eigen::MatrixXf(takes, config.displacement_size), {}, {}};
   ad::Matrix z(takes, config.pose_size);
-  auto step = [&](int t) {
-    frame.displacement.rowwise() = control.displacements.row(t);
+  auto step = [&](int i) {
+    const int t = source(i);
+    frame.displacement.rowwise() = control_rows.row(i);
     frame.styles.assign(size_t(takes), styles[size_t(t)]);
     frame.contents.assign(size_t(takes), contents[size_t(t)]);
     for (int k = 0; k < takes; ++k)
       z.row(k) = latents[size_t(k)].next(styles[size_t(t)], options.temperature);
     return generator.next(z, frame);
   };
-  for (int w = 0; w < warmup_frames(options.warmup_frames, config); ++w) step(std::min(1, frames - 1));
+  for (int w = 0; w < warmup; ++w) step(w);
 
   const Poses root = control.root.rows() == frames
                          ? Poses(control.root.cast<double>())
                          : root_from_displacements(control.displacements.cast<double>(), Eigen::Vector3d::Zero());
   std::vector<Poses> local(options.on_frame ? 0 : size_t(takes), Poses(frames, config.pose_size));
   for (int t = 0; t < frames; ++t) {
-    const Eigen::MatrixXf poses = step(t);
+    const Eigen::MatrixXf poses = step(warmup + t);
     if (!poses.allFinite()) throw InputError("generation failed: non-finite pose at frame " + std::to_string(t));
     if (!options.on_frame) {
       for (int k = 0; k < takes; ++k) local[size_t(k)].row(t) = poses.row(k).cast<double>();
@@ -166,7 +215,8 @@ Motion transfer_style(const LoadedModel& model, const Motion& content, const Mot
   // Encode the style clip under its own context.
   const Poses style_root = style.root.cast<double>();
   const Eigen::MatrixXf style_local = to_local_poses(style.positions.cast<double>(), style_root).cast<float>();
-  const Eigen::MatrixXf style_displacements = displacements_from_root(style_root).cast<float>();
+  const Eigen::MatrixXf style_displacements =
+      model_control(config, displacements_from_root(style_root), config.gait_clock ? recorded_clock(style) : Poses());
   const std::vector<Eigen::Index> style_labels = label_indices(*style.style, model.info.style_names, "style");
   const ad::Matrix latents =
       encode_clip(flow, model.info.normalisation, style_local, style_displacements, style_labels,
@@ -174,7 +224,8 @@ Motion transfer_style(const LoadedModel& model, const Motion& content, const Mot
   // Decode along the content clip.
   const int frames = content.num_frames();
   const Poses root = content.root.cast<double>();
-  const Poses displacements = displacements_from_root(root);
+  const Eigen::MatrixXf displacements =
+      model_control(config, displacements_from_root(root), config.gait_clock ? recorded_clock(content) : Poses());
   const std::vector<Eigen::Index> contents = label_indices(*content.content, model.info.content_names, "content");
   std::vector<Eigen::Index> styles;
   Generator generator(flow, model.info.normalisation, 1);
@@ -182,7 +233,7 @@ Motion transfer_style(const LoadedModel& model, const Motion& content, const Mot
                                   .cast<float>());
   FrameControl frame{Eigen::MatrixXf(1, config.displacement_size), {0}, {0}};
   auto step = [&](int t, Eigen::Index latent_frame) {
-    frame.displacement = displacements.row(t).cast<float>();
+    frame.displacement = displacements.row(t);
     frame.styles[0] = style_labels[size_t(latent_frame)];
     frame.contents[0] = contents[size_t(t)];
     return generator.next(latents.row(latent_frame), frame);

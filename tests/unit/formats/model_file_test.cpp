@@ -57,6 +57,33 @@ TEST(ModelFile, RoundTripKeepsEveryTensorAndTheConfiguration) {
   EXPECT_EQ(model_file::encode(back.info, *back.flow), bytes);
 }
 
+TEST(ModelFile, AGaitClockModelKeepsItsCadence) {
+  FlowConfig config = tiny();
+  config.gait_clock = true;
+  config.displacement_size = 3 + kClockFeatures;
+  Flow flow(config);
+  ModelInfo info = info_for(config);
+  info.normalisation = {Eigen::VectorXf::Constant(63 + config.displacement_size, 0.5f),
+                        Eigen::VectorXf::Constant(63 + config.displacement_size, 2.0f)};
+  info.cadence.rate = Eigen::MatrixXd::Constant(3, 2, 0.15);
+  info.cadence.speed = Eigen::MatrixXd::Constant(3, 2, 1.25);
+  const std::string bytes = model_file::encode(info, flow);
+  const LoadedModel back = model_file::decode(bytes, "m.npz");
+  EXPECT_TRUE(back.flow->config().gait_clock);
+  EXPECT_NEAR((back.info.cadence.rate.array() - 0.15).abs().maxCoeff(), 0.0, 1e-7);
+  EXPECT_NEAR((back.info.cadence.speed.array() - 1.25).abs().maxCoeff(), 0.0, 1e-7);
+  // A negative rate is refused, by name.
+  npz::Entries entries = npz::decode(bytes, "m.npz");
+  for (auto& [name, array] : entries)
+    if (name == "gait_rate") {
+      const ad::Matrix wrong = ad::Matrix::Constant(3, 2, -1.0f);
+      array = npy::Array::from_float32(wrong.data(), {3, 2});
+    }
+  EXPECT_NE(error_of(npz::encode(entries)).find("gait_rate"), std::string::npos);
+  // Without the clock the config says so: the models before it load as they were.
+  EXPECT_FALSE(model_file::decode(model_file::encode(info_for(tiny()), Flow(tiny())), "m.npz").flow->config().gait_clock);
+}
+
 TEST(ModelFile, AWrongShapeIsNamed) {
   const FlowConfig config = tiny();
   Flow flow(config);

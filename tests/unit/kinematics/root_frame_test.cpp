@@ -79,6 +79,13 @@ TEST(RootFrame, GaussianSmoothKeepsConstantsAndMeans) {
   EXPECT_NEAR(gaussian_smooth(Poses::Constant(10, 2, 4.0), 2.0).maxCoeff(), 4.0, 1e-12);
 }
 
+TEST(RootFrame, GaussianSmoothKeepsASteadyMotionUpToTheEnds) {
+  // A straight walk at 1.2 m/s, smoothed over more frames than it has: not slowed at its ends.
+  Poses line(20, 2);
+  for (int t = 0; t < 20; ++t) line.row(t) << 0.5, 1.2 * t / 30.0;
+  EXPECT_LT((gaussian_smooth(line, 9.0) - line).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 TEST(RootFrame, FloorIsALowFootQuantile) {
   Poses world = figure(100, 0, 0, 0);
   for (int t = 0; t < 100; ++t)

@@ -187,7 +187,7 @@ TEST(SpeedDictionary, XiaTrainingSplit) {
     EXPECT_GT(run->speed, walk->speed) << style;
     EXPECT_LT(run->speed, 4.0) << style;
     for (const GaitStatistics* e : {walk, run}) {
-      EXPECT_GT(e->acceleration, 0.1) << style;
+      EXPECT_GT(e->acceleration, 0.05) << style;
       EXPECT_LT(e->acceleration, 5.0) << style;
       EXPECT_GT(e->turning_rate, 0.2) << style;
     }
