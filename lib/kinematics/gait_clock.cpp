@@ -54,9 +54,8 @@ Poses gait_clock(const FrameFlags& contacts, double fps, const GaitClockOptions&
       const size_t k = times.size();
       const double first_rate = (phases[1] - phases[0]) / (times[1] - times[0]);
       const double last_rate = (phases[k - 1] - phases[k - 2]) / (times[k - 1] - times[k - 2]);
-      const double lead = max_gap, tail = max_gap;
-      const int from = std::max(0, int(std::ceil(times[0] - lead)));
-      const int to = std::min(n - 1, int(std::floor(times[k - 1] + tail)));
+      const int from = std::max(0, int(std::ceil(times[0] - max_gap)));
+      const int to = std::min(n - 1, int(std::floor(times[k - 1] + max_gap)));
       size_t j = 0;
       for (int t = from; t <= to; ++t) {
         double phi;

@@ -78,9 +78,10 @@ Poses recorded_clock(const Motion& motion) {
 
 // Where the start context leaves the clock: the phase of its last frame (0 when it has no
 // running clock, or there is no start context).
+// The clock's first harmonic (clock_features) is the clock itself.
 double start_phase(const ModelInfo& info, Eigen::Index style, Eigen::Index content) {
   const StartContext* s = find_start(info, style, content);
-  if (!s || s->displacements.cols() < 5) return 0.0;
+  if (!s || s->displacements.cols() < 3 + kClockFeatures) return 0.0;
   const Eigen::RowVectorXd last = s->displacements.bottomRows(1).middleCols(3, 2);
   return clock_runs(last) ? clock_phase(last) : 0.0;
 }
