@@ -16,9 +16,7 @@ int main(int argc, char** argv) {
       ->excludes(app.get_option("--input"));
   app.add_option("-t,--temperature", sample.temperature, "Spread of the latents around their style's mean")
       ->capture_default_str()->check(cli::number_in(0, 10));
-  app.add_option("--latent-correlation", sample.latent_correlation,
-                 "Correlation of consecutive frames' latents; 0 draws each frame on its own")
-      ->capture_default_str()->check(cli::number_in(0, 0.999));
+  cli::add_latent_correlation_option(app, sample.latent_correlation);
   app.add_option("-n,--count", sample.takes, "Varied motions for the same control; with more than one, "
                  "the output name holds %d, replaced by the take's number from 1")
       ->capture_default_str()->check(CLI::Range(1, 10000));
@@ -44,7 +42,12 @@ int main(int argc, char** argv) {
     sample.seed = tool.options.seed;
     auto describe = [&](Motion& motion, int take) {
       motion.metadata["flow-sample"] = {
-          {"model", model_path}, {"seed", sample.seed}, {"temperature", sample.temperature}, {"take", take + 1}};
+          {"model", model_path},
+          {"seed", sample.seed},
+          {"temperature", sample.temperature},
+          {"latent_correlation", sample.latent_correlation ? nlohmann::ordered_json(*sample.latent_correlation)
+                                                           : nlohmann::ordered_json("model")},
+          {"take", take + 1}};
     };
     if (stream_frames)
       sample.on_frame = [&](int frame, int take, const Motion& one) {

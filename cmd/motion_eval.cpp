@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--temperature", benchmark.temperature, "Benchmark: temperature of generation")
       ->capture_default_str()->check(cli::number_in(0, 10));
+  cli::add_latent_correlation_option(app, benchmark.latent_correlation, "Benchmark: ");
   app.add_option("--sc-frames", benchmark.sc_frames, "Benchmark: frames of each style transfer measured")
       ->capture_default_str()->check(CLI::Range(2, 100000));
   app.add_option("--long-frames", benchmark.long_frames, "Benchmark: frames of each long generated trajectory")
@@ -101,10 +102,15 @@ int main(int argc, char** argv) {
           {"model", {{"file", cli::find_model(tool.options.model)}, {"preset", model.info.preset},
                      {"config", model_file::config_to_json(model.flow->config())},
                      {"steps", model.info.training.value("steps", nlohmann::ordered_json())},
-                     {"training", model.info.training}}},
+                     {"training", model.info.training},
+                     {"latent_process", model.info.latent_process.coefficients}}},
           {"dataset", dataset_path},
           {"speeds", speeds_path},
-          {"options", {{"seed", benchmark.seed}, {"temperature", benchmark.temperature}, {"takes", benchmark.takes},
+          {"options", {{"seed", benchmark.seed}, {"temperature", benchmark.temperature},
+                       {"latent_correlation", benchmark.latent_correlation
+                                                  ? nlohmann::ordered_json(*benchmark.latent_correlation)
+                                                  : nlohmann::ordered_json("model")},
+                       {"takes", benchmark.takes},
                        {"sc_frames", benchmark.sc_frames}, {"long_frames", benchmark.long_frames},
                        {"leave_out", benchmark.leave_out},
                        {"sliding_height", benchmark.quality.sliding_height}}}};

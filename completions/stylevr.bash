@@ -212,6 +212,7 @@ _stylevr_motion_eval() {
     --json) return 0 ;;
     -n|--takes) return 0 ;;
     --temperature) return 0 ;;
+    --latent-correlation) return 0 ;;
     --sc-frames) return 0 ;;
     --long-frames) return 0 ;;
     --speeds) return 0 ;;
@@ -222,7 +223,7 @@ _stylevr_motion_eval() {
     --classifier-steps) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --classifier-steps -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --latent-correlation\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --classifier-steps -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"

@@ -134,7 +134,8 @@ lines += ["", "## Motion", "",
           "diversity, cm |",
           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
 WHAT = {"real": "real test clips", "generated": "generated along the test controls",
-        "transferred": "style transfer (SC's pairs)", "long": "generated, 20 s designed paths"}
+        "transferred": "style transfer (SC's pairs)", "long": "generated, 20 s designed paths",
+        "long-footfixed": "the same after footfix"}
 
 
 def motion_row(model, line):

@@ -119,6 +119,9 @@ std::string encode(const ModelInfo& info, const Flow& flow, const TrainerState* 
     e.emplace_back("gait_rate", matrix_array(info.cadence.rate.cast<float>()));
     e.emplace_back("gait_speed", matrix_array(info.cadence.speed.cast<float>()));
   }
+  if (!info.latent_process.independent())
+    e.emplace_back("latent_process", npy::Array::from_float64(info.latent_process.coefficients.data(),
+                                                              {info.latent_process.coefficients.size()}));
   for (const auto& [name, var] : flow.parameters().all()) e.emplace_back("param/" + name, matrix_array(var.value()));
   if (state) {
     const std::int32_t step = state->adam_step;
@@ -176,6 +179,12 @@ LoadedModel decode(std::string_view bytes, const std::string& where) {
     if (!info.cadence.rate.allFinite() || !info.cadence.speed.allFinite() || (info.cadence.rate.array() < 0).any() ||
         (info.cadence.speed.array() < 0).any())
       throw InputError("gait_rate and gait_speed must hold finite values, none negative", where);
+  }
+  if (const npy::Array* array = npz::find(entries, "latent_process")) {
+    if (array->shape.size() != 1 || array->shape[0] < 1 || array->shape[0] > 2)
+      throw InputError("'latent_process' is " + npy::shape_text(array->shape) + ", expected (1,) or (2,)", where);
+    info.latent_process.coefficients = array->to_float64(where + ": latent_process");
+    check_latent_process(info.latent_process, where + ": latent_process");
   }
   if (npz::find(entries, "start_labels")) {
     const npy::Array& array = npz::need(entries, "start_labels", kFile, where);

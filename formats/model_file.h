@@ -16,6 +16,9 @@
 //   gait_rate, gait_speed (float32, styles x contents): a gait clock model's cadence of
 //     each (style, content) in the training clips (kinematics/gait_clock.h,
 //     measure_cadence), rad per frame and m/s; 0 where none was measured
+//   latent_process (float64, 1 or 2): optional; the coefficients of the autoregression that
+//     generation draws consecutive latents from (model/latent.h, LatentProcess), measured
+//     on the training clips by flow-train; absent: independent draws
 //   param/<name> (float32, rows x cols): each tensor by canonical name
 // A checkpoint is a model file with the trainer's state as well:
 //   adam/step (int32), adam/first/<name>, adam/second/<name> (float32), sampler (str)
@@ -45,6 +48,7 @@ struct ModelInfo {
   nlohmann::ordered_json training = nlohmann::ordered_json::object();
   std::vector<StartContext> starts;  // empty: generation starts from the mean pose
   GaitCadence cadence;  // of a gait clock model (FlowConfig::gait_clock); else empty
+  LatentProcess latent_process;  // of consecutive latents in generation; empty: independent
 };
 
 // A checkpoint's trainer state: the optimiser's moments in parameter order, its step, and

@@ -48,8 +48,8 @@ void check_keys(const Json& object, const std::set<std::string>& known, const st
 
 SpeedDictionaryOptions read_measured(const Json& m, const std::string& where) {
   if (!m.is_object()) bad("must be an object", "measured", where);
-  check_keys(m, {"contents", "edge_frames", "min_interior_frames", "turning_percentile", "include_test",
-                 "include_augmented"},
+  check_keys(m, {"contents", "edge_frames", "min_interior_frames", "turning_percentile",
+                 "acceleration_sigma_seconds", "include_test", "include_augmented"},
              "measured", where);
   SpeedDictionaryOptions o;
   if (m.contains("contents")) {
@@ -63,6 +63,8 @@ SpeedDictionaryOptions read_measured(const Json& m, const std::string& where) {
   if (m.contains("edge_frames")) o.edge_frames = count_of(m, "edge_frames", "measured", where);
   if (m.contains("min_interior_frames")) o.min_interior_frames = count_of(m, "min_interior_frames", "measured", where);
   if (m.contains("turning_percentile")) o.turning_percentile = number_of(m, "turning_percentile", "measured", where);
+  if (m.contains("acceleration_sigma_seconds"))
+    o.acceleration_sigma_seconds = number_of(m, "acceleration_sigma_seconds", "measured", where);
   for (const char* key : {"include_test", "include_augmented"})
     if (m.contains(key)) {
       if (!m[key].is_boolean())
@@ -80,6 +82,7 @@ std::string encode(const SpeedDictionary& dictionary) {
                          {"edge_frames", o.edge_frames},
                          {"min_interior_frames", o.min_interior_frames},
                          {"turning_percentile", o.turning_percentile},
+                         {"acceleration_sigma_seconds", o.acceleration_sigma_seconds},
                          {"include_test", o.include_test},
                          {"include_augmented", o.include_augmented}};
   std::string out = "{\"format\": " + Json(kFormatName).dump() + ", \"version\": " + std::to_string(kVersion) +

@@ -9,6 +9,7 @@
 #include <ostream>
 
 #include "core/error.h"
+#include "model/generation.h"
 
 namespace svr {
 
@@ -157,6 +158,10 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
   model.info.starts = start_contexts(dataset, model.flow->config().context_frames);
   model.info.training["final_test_nll"] = trainer.evaluate_nll(false);
   model.info.training["final_train_nll"] = trainer.evaluate_nll(true, 256);
+  model.info.latent_process = measure_latent_process(*model.flow, model.info.normalisation, dataset);
+  const auto [lag1, lag2] = model.info.latent_process.correlations();
+  progress << "flow-train: latent process of the training clips: correlation " << lag1 << " at one frame, " << lag2
+           << " at two\n";
   model.trainer_state.reset();
   return model;
 }

@@ -25,6 +25,7 @@ set(SVR_UNIT_TESTS
   unit/model/batch_test.cpp
   unit/model/training_test.cpp
   unit/model/flow_test.cpp
+  unit/model/latent_test.cpp
   unit/model/generation_test.cpp
   unit/model/flow_golden_test.cpp
   unit/formats/npy_test.cpp

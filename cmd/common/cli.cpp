@@ -81,6 +81,16 @@ void add_speeds_option(CLI::App& app, std::string& speeds) {
   app.add_option("--speeds", speeds, "Speed dictionary; default $STYLEVR_SPEEDS, else the default dictionary");
 }
 
+void add_latent_correlation_option(CLI::App& app, std::optional<float>& correlation, const std::string& prefix) {
+  std::string text = "correlation of consecutive frames' latents (0: independent draws) instead of the model's "
+                     "latent process";
+  if (prefix.empty()) text[0] = 'C';
+  app.add_option_function<float>("--latent-correlation", [&correlation](float value) { correlation = value; },
+                                 prefix + text)
+      ->type_name("RHO")
+      ->check(number_in(0, 0.999));
+}
+
 SpeedDictionary load_speeds(const std::string& option, std::string* path) {
   const std::string file = find_speeds(option);
   if (path) *path = file;

@@ -79,6 +79,9 @@ std::string find_classifiers(const std::string& option);
 CLI::Validator positive_number(double upper);  // 0 < value <= upper
 CLI::Validator number_in(double lower, double upper);  // lower <= value <= upper
 
+// --latent-correlation: an AR(1) of consecutive latents instead of the model's latent process.
+void add_latent_correlation_option(CLI::App& app, std::optional<float>& correlation, const std::string& prefix = {});
+
 // --contact-speed and --contact-height, the thresholds of foot contact detection.
 void add_contact_options(CLI::App& app, ContactOptions& contacts);
 

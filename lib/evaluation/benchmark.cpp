@@ -5,6 +5,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "character/footfix.h"
 #include "core/text.h"
 #include "evaluation/clustering.h"
 #include "kinematics/velocity_design.h"
@@ -262,6 +263,7 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   for (size_t i = 0; i < real.size(); ++i) {
     SampleOptions sample;
     sample.temperature = options.temperature;
+    sample.latent_correlation = options.latent_correlation;
     sample.takes = options.takes;
     sample.seed = options.seed * 1000003u + i;
     std::vector<Motion> takes = sample_motions(model, real[i], sample);
@@ -323,6 +325,7 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
     const size_t i = long_sources[k];
     SampleOptions sample;
     sample.temperature = options.temperature;
+    sample.latent_correlation = options.latent_correlation;
     sample.seed = options.seed * 1000003u + 500000u + i;
     Motion motion = std::move(
         sample_motions(model, designed_control(speeds, *long_gaits[k], options.long_frames, dataset.fps), sample)
@@ -347,8 +350,16 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
                                            options.seed + 7, 4);
   Line long_line = quality_line("long", long_motions, long_bones, options.quality);
   add_recognition(long_line, classifiers, long_motions, long_styles, long_contents);
+  std::vector<Motion> footfixed;
+  for (const Motion& motion : long_motions) {
+    FootfixReport report;
+    footfixed.push_back(footfix(motion, nullptr, FootfixOptions{}, report));
+  }
+  Line footfixed_line = quality_line("long-footfixed", footfixed, long_bones, options.quality);
+  add_recognition(footfixed_line, classifiers, footfixed, long_styles, long_contents);
 
-  result.lines = {std::move(real_line), std::move(generated_line), std::move(transferred_line), std::move(long_line)};
+  result.lines = {std::move(real_line), std::move(generated_line), std::move(transferred_line), std::move(long_line),
+                  std::move(footfixed_line)};
   return result;
 }
 

@@ -24,8 +24,10 @@
 //          the long trajectories: for each walk or run test clip, `long_frames` frames
 //          generated along a straight path timed from rest by velocity design
 //          (kinematics/velocity_design.h) in the clip's style and gait, the control a user's
-//          drawn path gets. Diversity between the takes of one control; for the real clips,
-//          between test clips of the same style and content.
+//          drawn path gets; and those trajectories again after footfix (character/footfix.h,
+//          the paper's Algorithm 1 with its default options), as the README's pipeline ends
+//          them. Diversity between the takes of one control; for the real clips, between test
+//          clips of the same style and content.
 #pragma once
 
 #include <cstdint>
@@ -43,6 +45,7 @@ namespace svr {
 
 struct BenchmarkOptions {
   float temperature = 1.0f;  // of generation (flow-sample's default)
+  std::optional<float> latent_correlation;  // of generation (SampleOptions)
   int takes = 5;             // generated takes per control
   int sc_frames = 160;       // frames of each transfer measured (the paper's 160)
   int long_frames = 600;     // frames of each long trajectory (20 s at 30 fps)

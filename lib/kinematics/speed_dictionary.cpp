@@ -8,6 +8,8 @@
 
 #include "core/error.h"
 #include "core/text.h"
+#include "kinematics/root_frame.h"
+#include "kinematics/skeleton21.h"
 
 namespace svr {
 
@@ -96,16 +98,23 @@ SpeedDictionary measure_speed_dictionary(const Dataset& dataset, const SpeedDict
     const int first = std::max(1, options.edge_frames), last = clip.num_frames - 1 - options.edge_frames;
     if (last - first + 1 < std::max(2, options.min_interior_frames)) continue;
     Samples& s = pairs[{dataset.style_names.at(size_t(clip.style)), content}];
-    double sum = 0.0, previous = 0.0;
+    // The hips' floor projection in the clip's own world frame, for the speed changes.
+    const Poses root = root_from_displacements(dataset.displacements.middleRows(clip.first_frame, clip.num_frames),
+                                               Eigen::Vector3d::Zero());
+    const Poses world = to_world_poses(dataset.poses.middleRows(clip.first_frame, clip.num_frames), root);
+    Poses hips(clip.num_frames, 2);
+    hips << world.col(3 * skeleton21::kHips), world.col(3 * skeleton21::kHips + 2);
+    hips = gaussian_smooth(hips, options.acceleration_sigma_seconds * fps);
+    auto hips_speed = [&](int t) { return (hips.row(t) - hips.row(t - 1)).norm() * fps; };
+    double sum = 0.0;
     for (int t = first; t <= last; ++t) {
       const Eigen::Index row = clip.first_frame + t;
       const double speed = std::hypot(dataset.displacements(row, 0), dataset.displacements(row, 1)) * fps;
       const double turning = std::abs(dataset.displacements(row, 2)) * fps;
       sum += speed;
-      if (t > first) s.accelerations.push_back(std::abs(speed - previous) * fps);
+      if (t > first) s.accelerations.push_back(std::abs(hips_speed(t) - hips_speed(t - 1)) * fps);
       s.lateral.push_back(speed * turning);
       s.turning.push_back(turning);
-      previous = speed;
     }
     s.clip_speeds.push_back(sum / (last - first + 1));
     s.frames += last - first + 1;

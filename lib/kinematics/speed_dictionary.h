@@ -33,8 +33,11 @@ struct GaitStatistics {
   double speed_spread = 0.0;
   double speed_min = 0.0;
   double speed_max = 0.0;
-  // Typical rate of speed change: the median of |v_(t+1) - v_t| * fps over consecutive
-  // interior frames, m/s^2. Used for speeding up and slowing down between states.
+  // Typical rate of speed change: the median of |u_(t+1) - u_t| * fps over consecutive
+  // interior frames, m/s^2, where u_t is the speed of the hips' floor projection smoothed
+  // over `acceleration_sigma_seconds`: the root, smoothed over most of a step, hides how
+  // quickly the body changes its speed (within each step), and the clips hold no start
+  // from rest to measure instead. Used for speeding up and slowing down between states.
   double acceleration = 0.0;
   // Turning bounds: the `turning_percentile` of v_t |w_t| (lateral acceleration, m/s^2)
   // and of |w_t| (rad/s) over the interior frames.
@@ -47,6 +50,7 @@ struct SpeedDictionaryOptions {
   int edge_frames = 6;            // frames left out at each end of a clip
   int min_interior_frames = 4;    // clips with fewer interior frames are skipped
   double turning_percentile = 0.95;
+  double acceleration_sigma_seconds = 0.1;  // smoothing of the hips for the speed changes
   bool include_test = false;      // also measure the test split
   bool include_augmented = false; // also measure mirrored and reversed copies
 };

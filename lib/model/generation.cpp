@@ -91,4 +91,33 @@ ad::Matrix encode_clip(const Flow& flow, const Normalisation& normalisation, con
   return flow.forward(ad::constant(x), input).z.value();
 }
 
+LatentProcess measure_latent_process(const Flow& flow, const Normalisation& normalisation, const Dataset& dataset,
+                                     bool test) {
+  const FlowConfig& c = flow.config();
+  const int tau = c.context_frames;
+  const ad::Matrix& means = flow.latent().means();
+  // Sums of products at lags 0, 1 and 2 over each clip's frames: the biased estimator, whose
+  // correlations are always a stationary process's.
+  double sums[3] = {0, 0, 0};
+  long pairs = 0;
+  for (const DatasetClip& clip : dataset.clips) {
+    if (clip.test != test || clip.num_frames <= tau + 2) continue;
+    const Eigen::MatrixXf poses = dataset.poses.middleRows(clip.first_frame, clip.num_frames).cast<float>();
+    const Eigen::MatrixXf displacements =
+        dataset.displacements.middleRows(clip.first_frame, clip.num_frames).cast<float>();
+    const ad::Matrix z = encode_clip(flow, normalisation, poses, displacements,
+                                     std::vector<Eigen::Index>(size_t(clip.num_frames), clip.style),
+                                     std::vector<Eigen::Index>(size_t(clip.num_frames), clip.content));
+    const Eigen::MatrixXd e = (z.bottomRows(clip.num_frames - tau).rowwise() - means.row(clip.style)).cast<double>();
+    for (Eigen::Index t = 0; t < e.rows(); ++t)
+      for (int k = 0; k <= 2 && k <= t; ++k) sums[k] += e.row(t).dot(e.row(t - k));
+    pairs += e.rows() - 2;
+  }
+  if (pairs == 0 || !(sums[0] > 0))
+    throw InputError(std::string("no ") + (test ? "test" : "training") +
+                     " clip is long enough to measure the latent process (over " + std::to_string(tau + 2) +
+                     " frames)");
+  return LatentProcess::from_correlations(sums[1] / sums[0], sums[2] / sums[0]);
+}
+
 }  // namespace svr

@@ -52,4 +52,15 @@ ad::Matrix encode_clip(const Flow& flow, const Normalisation& normalisation, con
                        const Eigen::MatrixXf& displacements, const std::vector<Eigen::Index>& styles,
                        const std::vector<Eigen::Index>& contents);
 
+// The latent process of real motion under the flow (model/latent.h): the latents of the
+// dataset's training clips (test clips with `test`), augmented copies included, each clip
+// encoded under its own context (encode_clip) without its first tau frames; their
+// deviations from their style's mean, pooled over channels and clips, give the
+// correlations at lags 1 and 2 (the biased estimator: sums of products over the sum of
+// squares, so that they are always a stationary process's), and the process is the AR(2)
+// of those. `dataset` holds the
+// model's control (control_dataset). InputError when the clips give no frame pair.
+LatentProcess measure_latent_process(const Flow& flow, const Normalisation& normalisation, const Dataset& dataset,
+                                     bool test = false);
+
 }  // namespace svr

@@ -129,11 +129,13 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
   const std::vector<Eigen::Index> contents = label_indices(*control.content, model.info.content_names, "content");
 
   const int takes = options.takes;
+  const LatentProcess process = options.latent_correlation ? LatentProcess::correlation(*options.latent_correlation)
+                                                             : model.info.latent_process;
   std::vector<LatentSequence> latents;
   for (int k = 0; k < takes; ++k) {
     std::seed_seq seq{static_cast<std::uint32_t>(options.seed), static_cast<std::uint32_t>(options.seed >> 32),
                       static_cast<std::uint32_t>(k)};
-    latents.emplace_back(flow.latent(), options.latent_correlation, std::mt19937_64(seq));
+    latents.emplace_back(flow.latent(), process, std::mt19937_64(seq));
   }
   Generator generator(flow, model.info.normalisation, takes);
   start_from_model(generator, model.info, takes, styles[0], contents[0]);

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,9 @@ std::vector<Eigen::Index> label_indices(const LabelTrack& track, const std::vect
 
 struct SampleOptions {
   float temperature = 1.0f;  // spread of the latents around their style's mean
-  float latent_correlation = 0.0f;  // of consecutive frames' latents (model/latent.h)
+  // Consecutive frames' latents follow the model's latent process (model/latent.h), or when
+  // set an AR(1) of this correlation (0: independent draws, as in the paper).
+  std::optional<float> latent_correlation;
   std::uint64_t seed = 0;    // take k draws from its own generator, seeded by (seed, k)
   int takes = 1;             // varied motions for the same control, generated together
   std::string style;         // non-empty: this style on every frame

@@ -49,6 +49,30 @@ print("ok")' "$CONTROL" motion.npz
   ! cmp -s a.json d.json
 }
 
+@test "latents follow the model's latent process; --latent-correlation 0 draws each frame on its own" {
+  need_numpy
+  run -0 py 'm = np.load(sys.argv[1]); assert m["latent_process"].shape in [(1,), (2,)], m.files; print("ok")' "$TINY"
+  run -0 sample "$CONTROL" --seed 3 -o process.json
+  run -0 sample "$CONTROL" --seed 3 --latent-correlation 0 -o independent.json
+  run -0 sample "$CONTROL" --seed 3 --latent-correlation 0.95 -o slow.json
+  run -0 jq -e '.metadata["flow-sample"].latent_correlation == "model"' process.json
+  run -0 jq -e '.metadata["flow-sample"].latent_correlation == 0' independent.json
+  # Frame-to-frame change of the poses relative to the hips: least with the slowest latents.
+  run -0 py '
+def shake(f):
+    p = np.array(json.load(open(f))["positions"])
+    local = p - p[:, :1]
+    return np.abs(np.diff(local, axis=0)).mean()
+a, b, c = (shake(f) for f in sys.argv[1:])
+assert c < a < b, (c, a, b)
+print("ok")' process.json independent.json slow.json
+  assert_output ok
+  run --separate-stderr sample "$CONTROL" --latent-correlation 1 -o out.json
+  assert_failure 2
+  assert_usage_line "--latent-correlation"
+  assert_no_output_file . out.json
+}
+
 @test "--count writes one file a take, each its own; take 1 is the single take's motion" {
   need_numpy
   run -0 sample "$CONTROL" --seed 1 -n 3 -o 'take-%d.json'

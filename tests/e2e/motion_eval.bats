@@ -103,7 +103,7 @@ print("ok")' again.npz
     and .table.sc_cm.mean > 0 and .table.sc_cm.count > 0 and .table.sc_cm.self.count == .test.clips
     and .table.continuity.test > 0
     and .table.continuity.long > 0 and (.table.nll.test | type) == "number"
-    and ([.lines[].name] == ["real", "generated", "transferred", "long"])
+    and ([.lines[].name] == ["real", "generated", "transferred", "long", "long-footfixed"])
     and .lines[0].style_recognition.rate == 1 and .lines[0].jitter_ratio == 1
     and .lines[1].motions == 2 * .test.clips and .lines[1].diversity_cm > 0
     and (.lines[1].style_recognition.confusion | length) == 3

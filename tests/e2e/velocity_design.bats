@@ -30,10 +30,6 @@ setup_file() {
   export STRAIGHT=$BATS_FILE_TMPDIR/straight.json CORNER=$BATS_FILE_TMPDIR/corner.json
   make_path "$STRAIGHT" 10
   make_path "$CORNER" 5 0.05 5
-  # Long enough to reach the dictionary's speed from rest, and to stop again.
-  export LONG=$BATS_FILE_TMPDIR/long.json LONG_CORNER=$BATS_FILE_TMPDIR/long-corner.json
-  make_path "$LONG" 30
-  make_path "$LONG_CORNER" 20 0.05 20
 }
 
 setup() {
@@ -48,13 +44,13 @@ labels() { jq -r --arg kind "${2:-content}" '.labels[$kind] as $l | $l.index[] |
 
 @test "a path stream becomes a control stream that flow-sample generates along" {
   need_numpy
-  run -0 vd "$LONG" --style proud --gait walk -o control.json
+  run -0 vd "$STRAIGHT" --style proud --gait walk -o control.json
   run -0 py '
 c = json.load(open(sys.argv[1]))
 root, d = np.array(c["root"]), np.array(c["displacements"])
-assert c["fps"] == 30 and len(root) == len(d) > 900, (c["fps"], len(root))
+assert c["fps"] == 30 and len(root) == len(d) > 300, (c["fps"], len(root))
 assert np.allclose(d[0], 0) and np.allclose(root[0], [0, 0, 0]), (d[0], root[0])
-assert abs(root[-1][1] - 30) < 1e-4, root[-1]
+assert abs(root[-1][1] - 10) < 1e-4, root[-1]
 speed = np.hypot(d[:, 0], d[:, 1]) * 30
 meta = c["metadata"]["velocity-design"]
 e = [x for x in json.load(open(sys.argv[2]))["entries"] if x["style"] == "proud" and x["content"] == "walk"][0]
@@ -123,7 +119,7 @@ EOF
 
 @test "a sharp corner slows down to the turning bound and turns at the path's heading" {
   need_numpy
-  run -0 vd "$LONG_CORNER" --style neutral -o control.json
+  run -0 vd "$CORNER" --style neutral -o control.json
   run -0 py '
 c = json.load(open(sys.argv[1]))
 e = [x for x in json.load(open(sys.argv[2]))["entries"] if x["style"] == "neutral" and x["content"] == "walk"][0]
@@ -132,7 +128,7 @@ speed, turning = np.hypot(d[:, 0], d[:, 1]) * 30, np.abs(d[:, 2]) * 30
 assert turning.max() <= e["turning_rate"] + 1e-3, (turning.max(), e["turning_rate"])
 assert speed[turning > 1e-6].max() < 0.1 * e["speed"], "no slow-down at the corner"
 assert abs(speed.max() - e["speed"]) < 1e-4
-assert abs(root[-1, 2] - np.pi / 2) < 1e-5 and abs(root[-1, 0] - 20) < 1e-4, root[-1]
+assert abs(root[-1, 2] - np.pi / 2) < 1e-5 and abs(root[-1, 0] - 5) < 1e-4, root[-1]
 print("ok")' control.json "$E2E_DIR/../../examples/models/default.speeds.json"
   assert_output ok
 }

@@ -73,7 +73,7 @@ TEST(Benchmark, MeasuresTheTinyModelOnTheSyntheticTestClips) {
               1e-9);
   EXPECT_GT(r.continuity_test, 0);
   EXPECT_GT(r.continuity_long, 0);
-  ASSERT_EQ(r.lines.size(), 4u);
+  ASSERT_EQ(r.lines.size(), 5u);
   EXPECT_EQ(r.lines[0].name, "real");
   EXPECT_EQ(r.lines[0].motions, test_clips);
   EXPECT_LT(r.lines[0].quality.bone_deviation, 0.01);  // real bones are rigid
@@ -88,6 +88,12 @@ TEST(Benchmark, MeasuresTheTinyModelOnTheSyntheticTestClips) {
   ASSERT_GT(locomotion, 0);
   EXPECT_EQ(r.lines[3].motions, locomotion);
   EXPECT_EQ(r.lines[3].quality.frames, locomotion * quick().long_frames);
+  // The same trajectories after footfix (the tiny model plants no foot for it to pin).
+  EXPECT_EQ(r.lines[4].name, "long-footfixed");
+  EXPECT_EQ(r.lines[4].motions, locomotion);
+  EXPECT_EQ(r.lines[4].quality.frames, r.lines[3].quality.frames);
+  EXPECT_LE(r.lines[4].quality.foot_sliding, r.lines[3].quality.foot_sliding);
+  EXPECT_NEAR(r.lines[4].quality.bone_deviation, r.lines[3].quality.bone_deviation, 0.01);
   EXPECT_GE(r.sc_self.mean, 0);
   for (const Line& line : r.lines) {
     ASSERT_TRUE(line.style && line.content) << line.name;

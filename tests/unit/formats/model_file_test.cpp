@@ -84,6 +84,27 @@ TEST(ModelFile, AGaitClockModelKeepsItsCadence) {
   EXPECT_FALSE(model_file::decode(model_file::encode(info_for(tiny()), Flow(tiny())), "m.npz").flow->config().gait_clock);
 }
 
+TEST(ModelFile, KeepsTheLatentProcess) {
+  const FlowConfig config = tiny();
+  Flow flow(config);
+  ModelInfo info = info_for(config);
+  // None: independent draws, and no array.
+  const std::string plain = model_file::encode(info, flow);
+  EXPECT_TRUE(model_file::decode(plain, "m.npz").info.latent_process.independent());
+  EXPECT_EQ(npz::find(npz::decode(plain, "m.npz"), "latent_process"), nullptr);
+  info.latent_process = LatentProcess::from_correlations(0.82, 0.57);
+  const std::string bytes = model_file::encode(info, flow);
+  EXPECT_EQ(model_file::decode(bytes, "m.npz").info.latent_process.coefficients, info.latent_process.coefficients);
+  // A process that is not stationary is refused, by name.
+  npz::Entries entries = npz::decode(bytes, "m.npz");
+  for (auto& [name, array] : entries)
+    if (name == "latent_process") {
+      const double explosive[] = {1.5, 0.2};
+      array = npy::Array::from_float64(explosive, {2});
+    }
+  EXPECT_NE(error_of(npz::encode(entries)).find("latent_process"), std::string::npos);
+}
+
 TEST(ModelFile, AWrongShapeIsNamed) {
   const FlowConfig config = tiny();
   Flow flow(config);

@@ -22,7 +22,8 @@ namespace {
 constexpr double kFps = 30.0;
 
 // A dataset of hand-made clips: each clip's frame t moves speed(t) m/s straight ahead and
-// turns turn(t) rad/s, so that every statistic has an exact expected value.
+// turns turn(t) rad/s, so that every statistic has an exact expected value. The hips stand
+// over the root.
 struct ClipSpec {
   std::string style = "old";
   std::string content = "walk";
@@ -41,6 +42,8 @@ Dataset dataset_of(const std::vector<ClipSpec>& specs) {
   int rows = 0;
   for (const ClipSpec& s : specs) rows += s.frames;
   d.displacements = Poses::Zero(rows, 3);
+  d.poses = Poses::Zero(rows, 63);
+  d.poses.col(1).setConstant(0.9);  // the hips' height
   int first = 0;
   for (const ClipSpec& s : specs) {
     DatasetClip clip;
@@ -96,18 +99,34 @@ TEST(SpeedDictionary, LeavesOutTheSmoothedEdgesOfEachClip) {
 }
 
 TEST(SpeedDictionary, AccelerationAndTurningBoundsAreMeasuredPerFrame) {
-  ClipSpec s;
-  s.frames = 60;
-  s.speed = [](int t) { return 0.5 + 0.01 * t; };  // +0.3 m/s^2
+  ClipSpec straight;
+  straight.frames = 60;
+  straight.speed = [](int t) { return 0.5 + 0.01 * t; };  // +0.3 m/s^2
+  EXPECT_NEAR(measure_speed_dictionary(dataset_of({straight})).entries.at(0).acceleration, 0.3, 1e-9);
+  ClipSpec s = straight;
   s.turn = [](int t) { return t % 2 ? 0.8 : -0.4; };
   const GaitStatistics e = measure_speed_dictionary(dataset_of({s})).entries.at(0);
-  EXPECT_NEAR(e.acceleration, 0.3, 1e-9);
   EXPECT_NEAR(e.turning_rate, 0.8, 1e-12);  // the 95th percentile of 0.4 and 0.8, half each
   // v |w| at the frames turning 0.8 rad/s; the top 5% of them are near frame 53.
   double highest = 0.0;
   for (int t = 6; t <= 53; ++t) highest = std::max(highest, (0.5 + 0.01 * t) * std::abs(s.turn(t)));
   EXPECT_GT(e.lateral_acceleration, 0.8 * 0.95);
   EXPECT_LE(e.lateral_acceleration, highest + 1e-12);
+}
+
+TEST(SpeedDictionary, SpeedChangesAreTheHipsNotTheSmoothRoots) {
+  // A steady root whose hips surge back and forth 2 cm at a step rate of 2 Hz: the speed
+  // changes are the hips' (their acceleration amplitude A (2 pi f)^2, damped by the
+  // smoothing over sigma = 0.1 s by exp(-(2 pi f sigma)^2 / 2); |cos| has median 1/sqrt 2).
+  const double amplitude = 0.02, rate = 2.0 * 3.14159265358979 * 2.0;
+  ClipSpec walk;
+  walk.frames = 156;  // 5 s: frames 6 to 149 are ten step cycles less a few frames
+  Dataset d = dataset_of({walk});
+  for (int t = 0; t < d.clips[0].num_frames; ++t) d.poses(t, 2) = amplitude * std::sin(rate * t / kFps);
+  const double expected = amplitude * rate * rate * std::exp(-0.5 * std::pow(rate * 0.1, 2)) / std::sqrt(2.0);
+  EXPECT_NEAR(measure_speed_dictionary(d).entries.at(0).acceleration, expected, 0.1 * expected);
+  for (int t = 0; t < d.clips[0].num_frames; ++t) d.poses(t, 2) = 0.0;
+  EXPECT_NEAR(measure_speed_dictionary(d).entries.at(0).acceleration, 0.0, 1e-9);
 }
 
 TEST(SpeedDictionary, MeasuresTrainingOriginalsOfLocomotionContentsOnly) {

@@ -59,6 +59,36 @@ TEST(Generator, EncodingItsOwnMotionGivesBackTheLatents) {
   EXPECT_GT((encoded.topRows(1) - z.topRows(1)).cwiseAbs().maxCoeff(), 1e-3f);
 }
 
+TEST(LatentProcess, MeasuredOnMotionGeneratedFromAKnownProcess) {
+  // Motion decoded from latents of a known process gives that process back: encoding
+  // recovers each frame's latent (above), up to the first frames of each clip.
+  Fixture f;
+  const LatentProcess truth = LatentProcess::from_correlations(0.8, 0.5);
+  const int clips = 4, frames = 400;
+  Dataset d;
+  d.fps = 30;
+  d.style_names = {"a", "b", "c"};
+  d.content_names = {"x", "y"};
+  d.poses.resize(clips * frames, f.config.pose_size);
+  d.displacements.resize(clips * frames, f.config.displacement_size);
+  for (int c = 0; c < clips; ++c) {
+    LatentSequence latents(f.flow.latent(), truth, std::mt19937_64(20 + c));
+    Generator generator(f.flow, f.normalisation, 1);
+    const Eigen::MatrixXf displacements = random_matrix(frames, 3, 30 + c, 0.05f);
+    for (int t = 0; t < frames; ++t) {
+      const ad::Matrix z = latents.next(c % 3, 1.0f);
+      d.poses.row(c * frames + t) = generator.next(z, {displacements.row(t), {c % 3}, {0}}).cast<double>();
+      d.displacements.row(c * frames + t) = displacements.row(t).cast<double>();
+    }
+    d.clips.push_back({"clip" + std::to_string(c), c % 3, 0, false, Augmentation::none, c * frames, frames});
+  }
+  const LatentProcess measured = measure_latent_process(f.flow, f.normalisation, d);
+  EXPECT_NEAR(measured.correlations().first, 0.8, 0.03);
+  EXPECT_NEAR(measured.correlations().second, 0.5, 0.05);
+  // No test clip to measure.
+  EXPECT_THROW(measure_latent_process(f.flow, f.normalisation, d, true), InputError);
+}
+
 TEST(Generator, SequencesGeneratedTogetherEqualThoseGeneratedAlone) {
   Fixture f;
   const int frames = 6, sequences = 3;
