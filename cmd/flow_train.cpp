@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(cli::positive_number(1));
   app.add_option("--continuity-weight", train.continuity_weight, "Weight of the continuity loss")
       ->capture_default_str()->check(cli::number_in(0, 1e6));
+  app.add_option("--foot-contact-weight", train.foot_contact_weight,
+                 "Weight of the foot contact loss: the sliding (m/s) of sampled feet where the data's stand; 0: off")
+      ->capture_default_str()->check(cli::number_in(0, 1e6));
   app.add_option("--context-dropout", train.context.dropout, "Probability of dropping a frame's context poses (where --context-noise applies)")
       ->capture_default_str()->check(cli::number_in(0, 1));
   app.add_option("--context-noise", train.context.noise, "Largest standard deviation of the noise on the context poses of the rows the linear step is fitted to, and of every training row with --rollout 0 (normalised units; each row draws its own from 0 up to it)")

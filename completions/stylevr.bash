@@ -139,6 +139,7 @@ _stylevr_flow_train() {
     --learning-rate) return 0 ;;
     --final-learning-rate) return 0 ;;
     --continuity-weight) return 0 ;;
+    --foot-contact-weight) return 0 ;;
     --context-dropout) return 0 ;;
     --context-noise) return 0 ;;
     --rollout) return 0 ;;
@@ -152,7 +153,7 @@ _stylevr_flow_train() {
     --stop-after) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --no-gait-clock\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --context-dropout\ --context-noise\ --rollout\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --stop-after -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --no-gait-clock\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --foot-contact-weight\ --context-dropout\ --context-noise\ --rollout\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --stop-after -- "$cur")
     return 0
   fi
   _stylevr_compgen file '' '' "$cur"

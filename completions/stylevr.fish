@@ -76,6 +76,7 @@ complete -c flow-train -l window -x -d 'Frames per window, the first tau as cont
 complete -c flow-train -l learning-rate -x -d 'Learning rate at the first step'
 complete -c flow-train -l final-learning-rate -x -d 'Learning rate at the last step (linear decay)'
 complete -c flow-train -l continuity-weight -x -d 'Weight of the continuity loss'
+complete -c flow-train -l foot-contact-weight -x -d 'Weight of the foot contact loss: the sliding (m/s) of sampled feet where the data\'s stand'
 complete -c flow-train -l context-dropout -x -d 'Probability of dropping a frame\'s context poses (where --context-noise applies)'
 complete -c flow-train -l context-noise -x -d 'Largest standard deviation of the noise on the context poses of the rows the linear step is fitted to, and of every training row with --rollout 0 (normalised units'
 complete -c flow-train -l rollout -x -d 'Train under the model\'s own continuation of each window, its latents the real frames\' plus noise of this standard deviation (0: the data\'s contexts)'

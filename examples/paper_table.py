@@ -48,14 +48,17 @@ def percent(value):
 
 
 def contexts(report):
-    """How the model's training contexts were made, from the training record in its file, and
-    whether its control has the gait clock."""
+    """How the model's training contexts were made, from the training record in its file,
+    whether its control has the gait clock and whether it was trained with the foot contact
+    loss."""
     training = report["model"].get("training") or {}
-    clock = ", gait clock" if report["model"].get("config", {}).get("gait_clock") else ""
+    more = ", gait clock" if report["model"].get("config", {}).get("gait_clock") else ""
+    if training.get("foot_contact_weight", 0) > 0:
+        more += ", foot contact %g" % training["foot_contact_weight"]
     if training.get("rollout", 0) > 0:
-        return "own rollouts, latent noise %g%s" % (training["rollout"], clock)
+        return "own rollouts, latent noise %g%s" % (training["rollout"], more)
     if "context_noise" in training:
-        return "data's, noise up to %g%s" % (training["context_noise"], clock)
+        return "data's, noise up to %g%s" % (training["context_noise"], more)
     return "–"
 
 

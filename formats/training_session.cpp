@@ -98,6 +98,7 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
                            {"learning_rate", options.train.learning_rate},
                            {"final_learning_rate", options.train.final_learning_rate},
                            {"continuity_weight", options.train.continuity_weight},
+                           {"foot_contact_weight", options.train.foot_contact_weight},
                            {"context_dropout", options.train.context.dropout},
                            {"context_noise", options.train.context.noise},
                            {"rollout", options.train.rollout},
@@ -134,9 +135,10 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
       const double eta = (options.train.steps - step) * seconds() / steps_this_run;
       char line[256];
       std::snprintf(line, sizeof line,
-                    "flow-train: step %d/%d  nll %.3f  continuity %.4f  loss %.3f  lr %.2e  %.0f frames/s  ETA %.0f s",
-                    step, options.train.steps, losses.nll, losses.continuity, losses.loss, trainer.learning_rate(),
-                    rate, eta);
+                    "flow-train: step %d/%d  nll %.3f  continuity %.4f  foot %.3f m/s  loss %.3f  lr %.2e  %.0f "
+                    "frames/s  ETA %.0f s",
+                    step, options.train.steps, losses.nll, losses.continuity, losses.foot_contact, losses.loss,
+                    trainer.learning_rate(), rate, eta);
       progress << line;
       if (evaluate) progress << "  test nll " << test_nll;
       progress << "\n" << std::flush;
@@ -144,6 +146,7 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
         Json entry = {{"step", step}, {"train_nll", losses.nll}};
         if (evaluate) entry["test_nll"] = test_nll;
         entry["continuity"] = losses.continuity;
+        entry["foot_contact"] = losses.foot_contact;
         entry["loss"] = losses.loss;
         entry["learning_rate"] = trainer.learning_rate();
         entry["frames_per_second"] = rate;

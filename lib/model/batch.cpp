@@ -54,6 +54,8 @@ Batch make_batch(const Dataset& dataset, const Normalisation& n, const std::vect
   ad::Matrix condition = ad::Matrix::Zero(rows, config.condition_size());
   batch.weight = Eigen::VectorXf::Zero(rows);
   batch.pair_weight = Eigen::VectorXf::Zero(std::max<Eigen::Index>(rows - 1, 0));
+  batch.contacts = Eigen::MatrixXf::Zero(rows, 4);
+  const bool contacts = dataset.contacts.rows() == dataset.poses.rows() && dataset.contacts.cols() == 4;
   batch.input.styles.resize(static_cast<size_t>(rows));
   std::bernoulli_distribution dropout(corruption.dropout);
   std::normal_distribution<float> noise(0.0f, 1.0f);
@@ -79,6 +81,7 @@ Batch make_batch(const Dataset& dataset, const Normalisation& n, const std::vect
       batch.weight(row) = real ? 1.0f : 0.0f;
       if (m + 1 < modelled) batch.pair_weight(row) = tau + m + 1 < window.length ? 1.0f : 0.0f;
       batch.x.row(row) = pose_row(first + t);
+      if (real && contacts) batch.contacts.row(row) = dataset.contacts.row(first + t).cast<float>();
       const bool drop = generator && corruption.dropout > 0.0f && dropout(*generator);
       for (int k = 0; k < tau; ++k)
         if (!drop) condition.row(row).segment(config.pose_column(k), pose) = pose_row(first + t - tau + k);

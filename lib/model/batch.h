@@ -36,6 +36,9 @@ struct Batch {
   FlowInput input;
   Eigen::VectorXf weight;        // rows: 1 for a real frame, 0 for padding
   Eigen::VectorXf pair_weight;   // rows - 1: 1 where rows i and i + 1 are consecutive real frames
+  // rows x 4: 1 where the frame's foot joint skeleton21::kFootJoints[k] is in contact in the
+  // data (Dataset::contacts); 0 for padding, and for a dataset without contacts.
+  Eigen::MatrixXf contacts;
 };
 
 // Corruption of the context poses in training, against exposure bias: generation feeds the

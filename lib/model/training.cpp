@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "kinematics/skeleton21.h"
 #include "model/generation.h"
 
 namespace svr {
@@ -51,18 +52,73 @@ double mean_negative_log_likelihood(const Flow& flow, const Dataset& dataset, co
   return sum / std::max(frames, 1.0);
 }
 
+ad::Var sampled_poses(const Flow& flow, const Batch& batch, std::uint64_t noise_seed) {
+  std::mt19937_64 noise(noise_seed);
+  return flow.inverse(ad::constant(flow.latent().sample(batch.input.styles, 1.0f, noise)), batch.input);
+}
+
 ad::Var continuity_loss(const Flow& flow, const Batch& batch, std::uint64_t noise_seed) {
+  if (!(batch.pair_weight.sum() > 0)) return {};
+  return continuity_of(batch, sampled_poses(flow, batch, noise_seed));
+}
+
+ad::Var continuity_of(const Batch& batch, const ad::Var& generated) {
   const float pairs = batch.pair_weight.sum();
   if (!(pairs > 0)) return {};
-  std::mt19937_64 noise(noise_seed);
-  const ad::Var generated =
-      flow.inverse(ad::constant(flow.latent().sample(batch.input.styles, 1.0f, noise)), batch.input);
   const Eigen::Index n = batch.x.rows();
   const ad::Matrix real_steps = batch.x.bottomRows(n - 1) - batch.x.topRows(n - 1);
   const ad::Var generated_steps = ad::sub(ad::slice_rows(generated, 1, n - 1), ad::slice_rows(generated, 0, n - 1));
   const ad::Var per_pair = ad::sum_cols(ad::abs(ad::sub(generated_steps, ad::constant(real_steps))));
   return ad::matmul(ad::constant(batch.pair_weight.transpose() / (pairs * static_cast<float>(batch.x.cols()))),
                     per_pair);
+}
+
+ad::Var foot_contact_loss(const FlowConfig& config, const Batch& batch, const Normalisation& n,
+                          const ad::Var& sampled, double fps) {
+  const Eigen::Index rows = batch.x.rows();
+  if (rows < 2 || batch.contacts.rows() != rows) return {};
+  const Eigen::Index pairs = rows - 1;
+  // The second frame's displacement, in metres and radians: its root frame's move and turn.
+  const int column = config.displacement_column(config.context_frames), pose = config.pose_size;
+  const ad::Matrix& condition = batch.input.condition.value();
+  Eigen::VectorXf dx(pairs), dz(pairs), cosine(pairs), sine(pairs);
+  for (Eigen::Index i = 0; i < pairs; ++i) {
+    dx(i) = condition(i + 1, column) * n.std(pose) + n.mean(pose);
+    dz(i) = condition(i + 1, column + 1) * n.std(pose + 1) + n.mean(pose + 1);
+    const float yaw = condition(i + 1, column + 2) * n.std(pose + 2) + n.mean(pose + 2);
+    cosine(i) = std::cos(yaw);
+    sine(i) = std::sin(yaw);
+  }
+  auto constant = [](const Eigen::VectorXf& v) { return ad::constant(ad::Matrix(v)); };
+  // A channel of x' in metres, for the first (offset 0) or second (1) frame of every pair.
+  auto metres = [&](int channel, Eigen::Index offset) {
+    return ad::add_scalar(ad::scale(ad::slice_rows(ad::slice_cols(sampled, channel, 1), offset, pairs), n.std(channel)),
+                          n.mean(channel));
+  };
+  ad::Var total;
+  float count = 0;
+  for (size_t k = 0; k < skeleton21::kFootJoints.size(); ++k) {
+    const Eigen::VectorXf weight = batch.pair_weight.cwiseProduct(batch.contacts.col(Eigen::Index(k)).head(pairs))
+                                       .cwiseProduct(batch.contacts.col(Eigen::Index(k)).tail(pairs));
+    if (!(weight.sum() > 0)) continue;
+    count += weight.sum();
+    const int x = 3 * skeleton21::kFootJoints[k], z = x + 2;
+    const ad::Var x0 = metres(x, 0), z0 = metres(z, 0), x1 = metres(x, 1), z1 = metres(z, 1);
+    // In the axes of the first frame's root: R_y(dyaw) turns the second frame's x, z.
+    const ad::Var step_x = ad::sub(ad::add(ad::add(ad::mul(x1, constant(cosine)), ad::mul(z1, constant(sine))),
+                                           constant(dx)),
+                                   x0);
+    const ad::Var step_z = ad::sub(ad::add(ad::sub(ad::mul(z1, constant(cosine)), ad::mul(x1, constant(sine))),
+                                           constant(dz)),
+                                   z0);
+    // Its length, sqrt(step_x^2 + step_z^2 + eps^2) with eps 0.1 mm (smooth at rest).
+    const ad::Var length =
+        ad::exp(ad::scale(ad::log(ad::add_scalar(ad::add(ad::square(step_x), ad::square(step_z)), 1e-8f)), 0.5f));
+    const ad::Var sliding = ad::matmul(ad::constant(ad::Matrix(weight.transpose())), length);
+    total = total.defined() ? ad::add(total, sliding) : sliding;
+  }
+  if (!total.defined()) return {};
+  return ad::scale(total, static_cast<float>(fps) / count);
 }
 
 void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, float noise,
@@ -152,11 +208,18 @@ StepLosses Trainer::losses(const Batch& batch, std::uint64_t noise_seed, ad::Gra
   ad::Var loss = nll;
   StepLosses out;
   out.nll = nll.value()(0, 0);
-  if (options_.continuity_weight > 0) {
-    if (const ad::Var continuity = continuity_loss(flow_, batch, noise_seed); continuity.defined()) {
+  if (options_.continuity_weight > 0 || options_.foot_contact_weight > 0) {
+    const ad::Var sampled = sampled_poses(flow_, batch, noise_seed);
+    if (const ad::Var continuity = continuity_of(batch, sampled); continuity.defined()) {
       out.continuity = continuity.value()(0, 0);
-      loss = ad::add(loss, ad::scale(continuity, options_.continuity_weight));
+      if (options_.continuity_weight > 0) loss = ad::add(loss, ad::scale(continuity, options_.continuity_weight));
     }
+    if (options_.foot_contact_weight > 0)
+      if (const ad::Var foot = foot_contact_loss(flow_.config(), batch, normalisation_, sampled, dataset_.fps);
+          foot.defined()) {
+        out.foot_contact = foot.value()(0, 0);
+        loss = ad::add(loss, ad::scale(foot, options_.foot_contact_weight));
+      }
   }
   out.loss = loss.value()(0, 0);
   if (gradients) ad::backward(ad::scale(loss, gradient_scale), *gradients);
@@ -212,6 +275,7 @@ StepLosses Trainer::step() {
   for (size_t t = 0; t < batches.size(); ++t) {
     total.nll += shares[t] * results[t].nll;
     total.continuity += shares[t] * results[t].continuity;
+    total.foot_contact += shares[t] * results[t].foot_contact;
     total.loss += shares[t] * results[t].loss;
     gradients[t].add_to_parameter_grads();
   }

@@ -6,6 +6,7 @@
 // and consecutive pairs of real frames, where x' = f(z') with z' drawn from the frame's style
 // component under the same teacher-forced context: averaging (not the paper's sum over 63
 // channels) keeps the two terms of the same order, which the training log shows.
+// With foot_contact_weight, a third term (not in the paper): foot_contact_loss of the same x'.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +29,9 @@ struct TrainOptions {
   // 24 in the paper, on L_con summed over the 63 channels (1,512 on the mean used here);
   // with the gait clock, 300 gives steadier steps than 100 (flow-train(1)).
   float continuity_weight = 300.0f;
+  // Weight of the foot contact loss (below), in m/s: sampled motion's feet slide where the
+  // data's stand. 0: off (the paper's loss).
+  float foot_contact_weight = 15.0f;
   // In the linear step's fit, and in the steps when rollout (below) is 0. Without noise the
   // autoregression of the fitted model diverges from its own poses within a second of
   // generation; with it alone the model learns to damp its context, and generated legs
@@ -45,7 +49,8 @@ struct TrainOptions {
 struct StepLosses {
   double nll = 0;         // per frame
   double continuity = 0;  // L_con
-  double loss = 0;        // nll + weight * continuity
+  double foot_contact = 0;  // m/s
+  double loss = 0;        // nll + weights * (continuity, foot contact)
 };
 
 // The windows of the dataset's test (or training) clips that model at least one frame (longer
@@ -62,6 +67,22 @@ double mean_negative_log_likelihood(const Flow& flow, const Dataset& dataset, co
 // (teacher-forced) context. 1 x 1; an undefined Var when the batch has no consecutive pair of
 // real frames. Differentiable unless grad mode is off.
 ad::Var continuity_loss(const Flow& flow, const Batch& batch, std::uint64_t noise_seed);
+
+// x' of the continuity loss: z' drawn at temperature 1 from each row's style component with a
+// generator seeded by noise_seed, decoded under the batch's context (normalised poses).
+ad::Var sampled_poses(const Flow& flow, const Batch& batch, std::uint64_t noise_seed);
+// L_con of the batch for these sampled poses x'.
+ad::Var continuity_of(const Batch& batch, const ad::Var& sampled);
+// The foot contact loss of sampled poses x' (rows x pose size, normalised): for each foot
+// joint (skeleton21::kFootJoints) and each pair of consecutive real frames at both of which
+// the data has it in contact (Batch::contacts), its world-space step from the first frame to
+// the second in x' (the displacement of the second frame moves and turns its root frame;
+// core/conventions.h), its length on the floor times fps: m/s, averaged over those pairs
+// (a length under 0.1 mm a frame is smoothed, so that the gradient is defined). x' is a
+// sample, so the loss asks sampled motion to keep standing feet still. 1 x 1; undefined when
+// the batch has no such pair.
+ad::Var foot_contact_loss(const FlowConfig& config, const Batch& batch, const Normalisation& normalisation,
+                          const ad::Var& sampled, double fps);
 
 // The batch's contexts replaced by the model's own continuation of each window (see
 // TrainOptions::rollout): latents of the real frames plus noise of standard deviation

@@ -30,8 +30,9 @@ setup() {
   [[ -f classifiers.npz ]] || fail "make classifiers wrote no classifiers.npz"
   run -0 make -s -C "$ROOT/examples" paper-table "${vars[@]}"
   table=$(cat paper/table.md)
-  [[ $table == *"| FlowSMM (default model) | 20 | own rollouts, latent noise 0.5, gait clock |"* ]] || fail "no FlowSMM row: $table"
-  [[ $table == *"| Gaussian-mixture latent | 20 | data's, noise up to 1, gait clock |"* ]] || fail "no ablation row: $table"
+  [[ $table == *"| FlowSMM (default model) | 20 | own rollouts, latent noise 0.5, gait clock, foot contact 15 |"* ]] ||
+    fail "no FlowSMM row: $table"
+  [[ $table == *"| Gaussian-mixture latent | 20 | data's, noise up to 1, gait clock, foot contact 15 |"* ]] || fail "no ablation row: $table"
   [[ $table == *"| real data (reference) |"* ]] || fail "no real-data row: $table"
   [[ $table == *"| real data | real test clips |"* ]] || fail "no real motion row: $table"
   [[ $table == *"Made by \`make -C examples paper-table\` on "*" cores, "*" UTC"* ]] || fail "no machine or date: $table"

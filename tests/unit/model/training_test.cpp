@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <functional>
 #include <random>
+
+#include "kinematics/root_frame.h"
+#include "kinematics/skeleton21.h"
 
 #include "unit/model/model_test_util.h"
 
@@ -25,6 +30,44 @@ struct Fixture {
   }
   Batch batch() const { return make_batch(dataset, normalisation_of(dataset), {0, 0}, 14, config); }
 };
+
+// A clip whose root walks and turns (random displacements) while its left ankle is at
+// `ankle(t)` in the world, in contact throughout; the other feet are never in contact.
+Dataset standing_foot(const std::function<Eigen::Vector3d(int)>& ankle) {
+  const int frames = 20;
+  Dataset d = test::random_clip(frames, 0.3);
+  std::mt19937_64 generator(5);
+  std::uniform_real_distribution<double> step(-0.03, 0.03), turn(-0.06, 0.06);
+  for (int t = 1; t < frames; ++t) d.displacements.row(t) << step(generator), 0.02 + step(generator), turn(generator);
+  d.displacements.row(0).setZero();
+  const Poses root = root_from_displacements(d.displacements, Eigen::Vector3d(0.2, -0.1, 0.4));
+  Poses world = to_world_poses(d.poses, root);
+  for (int t = 0; t < frames; ++t) world.row(t).segment<3>(3 * skeleton21::kLeftFoot) = ankle(t).transpose();
+  d.poses = to_local_poses(world, root);
+  d.contacts = FrameFlags::Zero(frames, 4);
+  d.contacts.col(0).setOnes();  // kFootJoints[0] is the left ankle
+  return d;
+}
+
+TEST(FootContact, AStandingFootDoesNotSlideWhileTheRootWalksAndTurns) {
+  FlowConfig config = preset("tiny");
+  config.context_frames = 3;
+  const Dataset still = standing_foot([](int) { return Eigen::Vector3d(0.3, 0.1, 0.5); });
+  const Batch batch = make_batch(still, normalisation_of(still), {0}, 20, config);
+  const ad::Var x = ad::constant(batch.x);
+  // Nothing but the smoothing's floor: 0.1 mm a frame, 0.003 m/s.
+  EXPECT_NEAR(foot_contact_loss(config, batch, normalisation_of(still), x, 30.0).value()(0, 0), 0.003, 1e-4);
+  // Sliding 1 cm a frame along x, whichever way the root faces: 0.3 m/s.
+  const Dataset sliding = standing_foot([](int t) { return Eigen::Vector3d(0.3 + 0.01 * t, 0.1, 0.5); });
+  const Batch slid = make_batch(sliding, normalisation_of(sliding), {0}, 20, config);
+  EXPECT_NEAR(foot_contact_loss(config, slid, normalisation_of(sliding), ad::constant(slid.x), 30.0).value()(0, 0),
+              std::hypot(0.01, 1e-4) * 30.0, 1e-4);
+  // Without contacts there is nothing to measure.
+  Dataset none = still;
+  none.contacts.setZero();
+  const Batch free = make_batch(none, normalisation_of(none), {0}, 20, config);
+  EXPECT_FALSE(foot_contact_loss(config, free, normalisation_of(none), ad::constant(free.x), 30.0).defined());
+}
 
 TEST(RollOut, WithoutNoiseTheModelsOwnContextsAreTheData) {
   Fixture f;
