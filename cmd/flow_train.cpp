@@ -6,8 +6,8 @@
 #include "cmd/common/output.h"
 #include "core/error.h"
 #include "formats/dataset_file.h"
-#include "kinematics/gait_clock.h"
 #include "formats/training_session.h"
+#include "kinematics/gait_clock.h"
 
 int main(int argc, char** argv) {
   using namespace svr;

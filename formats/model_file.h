@@ -5,14 +5,15 @@
 //   style_names, content_names (str): the labels, in the index order of the model
 //   normalisation_mean, normalisation_std (float32, 63 + displacement_size): the dataset
 //     statistics (pose channels, then dx, dz, dyaw) that the model's inputs are normalised
-//     by; for a gait clock model, then 0 and 1 for the clock's two values (left as they are)
+//     by; for a gait clock model, then 0 and 1 for each of the clock's features (left as
+//     they are)
 //   latent_means (float32, styles x 63): the fixed means of the latent components
 //   training (str): JSON of the training data summary, options, steps and losses
 //   start_labels (int32, N x 2), start_poses (float32, N x tau*63), start_displacements
 //     (float32, N x tau*3): optional; per (style, content) index pair, the first tau
 //     root-local poses (metres) and displacements of a training clip, frames in order,
 //     where generation starts (kinematics/dataset.h, start_contexts); a gait clock model's
-//     displacements are tau x 5, each with its frame's clock
+//     displacements are tau x 11, each with its frame's clock features
 //   gait_rate, gait_speed (float32, styles x contents): a gait clock model's cadence of
 //     each (style, content) in the training clips (kinematics/gait_clock.h,
 //     measure_cadence), rad per frame and m/s; 0 where none was measured

@@ -366,6 +366,14 @@ Motion decode_npz(std::string_view bytes, const std::string& where) {
 
 }  // namespace
 
+Encoding encoding_for(const std::string& format, const std::string& path) {
+  const std::string name = !format.empty()          ? format
+                           : path.ends_with(".npz") ? "npz"
+                           : path.ends_with(".npy") ? "npy"
+                                                    : "json";
+  return name == "npz" ? Encoding::npz : name == "npy" ? Encoding::npy : Encoding::json;
+}
+
 Encoding detect(std::string_view bytes, const std::string& where) {
   if (bytes.substr(0, 6) == "\x93NUMPY") return Encoding::npy;
   if (bytes.substr(0, 4) == std::string_view("PK\x03\x04", 4)) return Encoding::npz;

@@ -41,6 +41,10 @@ inline constexpr std::string_view kFormatName = "stylevr-motion";
 
 enum class Encoding { json, npz, npy };
 
+// The encoding of an output: `format` ("json", "npz" or "npy") when not empty, else by the
+// path's extension (.npz, .npy), else JSON.
+Encoding encoding_for(const std::string& format, const std::string& path);
+
 // By the first bytes; throws InputError when they are none of the three.
 Encoding detect(std::string_view bytes, const std::string& where);
 

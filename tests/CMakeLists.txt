@@ -4,6 +4,7 @@ include(GoogleTest)
 # Unit tests mirror lib/ and formats/: tests/unit/<layer>/<file>_test.cpp.
 set(SVR_UNIT_TESTS
   unit/core/motion_test.cpp
+  unit/core/text_test.cpp
   unit/kinematics/forward_kinematics_test.cpp
   unit/kinematics/skeleton21_test.cpp
   unit/kinematics/root_frame_test.cpp

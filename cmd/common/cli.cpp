@@ -1,7 +1,6 @@
 #include "cmd/common/cli.h"
 
 #include <csignal>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -9,6 +8,7 @@
 
 #include "cmd/common/output.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "formats/speed_dictionary_file.h"
 
 namespace svr::cli {
@@ -27,26 +27,6 @@ CLI::Validator bounded(double lower, bool lower_open, double upper) {
         return {};
       },
       form);
-}
-
-// Error text as one printable line: control bytes and invalid UTF-8 quoted as \xNN.
-std::string printable(const std::string& text) {
-  std::string out;
-  for (size_t i = 0; i < text.size(); ++i) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    size_t length = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
-    bool valid = length > 0 && i + length <= text.size() && (c >= 0x20 || c == '\t') && c != 0x7F;
-    for (size_t k = 1; valid && k < length; ++k) valid = (static_cast<unsigned char>(text[i + k]) >> 6) == 0x2;
-    if (valid) {
-      out.append(text, i, length);
-      i += length - 1;
-    } else {
-      char escaped[8];
-      std::snprintf(escaped, sizeof escaped, "\\x%02X", c);
-      out += escaped;
-    }
-  }
-  return out;
 }
 
 }  // namespace
@@ -156,23 +136,23 @@ int Tool::run(int argc, char** argv, const std::function<void()>& body) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e) == 0 ? kSuccess : kUsage;  // --help, --version
-    std::cerr << name_ << ": error: " << printable(e.what()) << " (see '" << name_ << " --help')\n";
+    std::cerr << name_ << ": error: " << printable_line(e.what()) << " (see '" << name_ << " --help')\n";
     return kUsage;
   }
   try {
     body();
     return kSuccess;
   } catch (const InputError& e) {
-    std::cerr << name_ << ": error: " << printable(e.message()) << "\n";
+    std::cerr << name_ << ": error: " << printable_line(e.message()) << "\n";
   } catch (const UsageError& e) {
-    std::cerr << name_ << ": error: " << printable(e.what()) << " (see '" << name_ << " --help')\n";
+    std::cerr << name_ << ": error: " << printable_line(e.what()) << " (see '" << name_ << " --help')\n";
     return kUsage;
   } catch (const ClosedPipe&) {
     return kSuccess;
   } catch (const std::bad_alloc&) {
     std::cerr << name_ << ": error: out of memory\n";
   } catch (const std::exception& e) {
-    std::cerr << name_ << ": error: " << printable(e.what()) << "\n";
+    std::cerr << name_ << ": error: " << printable_line(e.what()) << "\n";
   }
   return kFailure;
 }
@@ -186,17 +166,7 @@ std::string Tool::input_name() const { return options.input == "-" ? "stdin" : o
 Motion Tool::read_motion() const { return stream::decode(read_input(options.input), input_name()); }
 
 stream::Encoding Tool::output_encoding(const std::string& path) const {
-  std::string format = options.format;
-  if (format.empty()) {
-    const std::string& out = path.empty() ? options.output : path;
-    auto ends_with = [&](const char* suffix) {
-      const std::string s(suffix);
-      return out.size() >= s.size() && out.compare(out.size() - s.size(), s.size(), s) == 0;
-    };
-    format = ends_with(".npz") ? "npz" : ends_with(".npy") ? "npy" : "json";
-  }
-  return format == "npz" ? stream::Encoding::npz : format == "npy" ? stream::Encoding::npy
-                                                                   : stream::Encoding::json;
+  return stream::encoding_for(options.format, path.empty() ? options.output : path);
 }
 
 LoadedModel Tool::load_model() const {

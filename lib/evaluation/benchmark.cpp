@@ -4,8 +4,8 @@
 #include <cmath>
 #include <set>
 
-#include "core/error.h"
 #include "character/footfix.h"
+#include "core/error.h"
 #include "core/text.h"
 #include "evaluation/clustering.h"
 #include "kinematics/velocity_design.h"

@@ -1,7 +1,6 @@
 #include "kinematics/root_frame.h"
 
 #include <algorithm>
-#include <functional>
 #include <cmath>
 #include <vector>
 
@@ -32,16 +31,17 @@ Poses gaussian_smooth(const Poses& values, double sigma_frames) {
   for (double& w : kernel) w /= total;
   const Eigen::Index frames = values.rows();
   Poses smoothed = Poses::Zero(frames, values.cols());
-  // Beyond an end, the values are mirrored through the end value (2 v_0 - v_k), which keeps a
-  // straight, steady motion straight and steady up to the ends.
-  // Beyond the other end as well, for a kernel longer than the motion.
-  std::function<Eigen::RowVectorXd(Eigen::Index)> value = [&](Eigen::Index s) -> Eigen::RowVectorXd {
-    if (s < 0) return 2.0 * values.row(0) - value(-s);
-    if (s >= frames) return 2.0 * values.row(frames - 1) - value(2 * (frames - 1) - s);
-    return values.row(s);
-  };
+  // The values padded by `radius` rows at each end, mirrored through the end value
+  // (2 v_0 - v_d), which keeps a straight, steady motion straight and steady up to the ends;
+  // a kernel longer than the motion reflects again at the other end, from rows padded before.
+  Poses padded(frames + 2 * radius, values.cols());
+  padded.middleRows(radius, frames) = values;
+  for (Eigen::Index d = 1; d <= radius; ++d) {
+    padded.row(radius - d) = 2.0 * values.row(0) - padded.row(radius + d);
+    padded.row(radius + frames - 1 + d) = 2.0 * values.row(frames - 1) - padded.row(radius + frames - 1 - d);
+  }
   for (Eigen::Index t = 0; t < frames; ++t)
-    for (int k = -radius; k <= radius; ++k) smoothed.row(t) += kernel[k + radius] * value(t + k);
+    for (int k = 0; k <= 2 * radius; ++k) smoothed.row(t) += kernel[k] * padded.row(t + k);
   return smoothed;
 }
 

@@ -34,7 +34,8 @@ enum class LatentKind { student_t_mixture, gaussian_mixture, gaussian };
 struct FlowConfig {
   int pose_size = 63;
   // Control values per frame: the displacement (dx, dz, dyaw), then with gait_clock the
-  // frame's gait clock (kinematics/gait_clock.h, 2 values): 5 with it, 3 without.
+  // features of the frame's gait clock (kinematics/gait_clock.h, kClockFeatures values):
+  // 11 with it, 3 without.
   int displacement_size = 3;
   bool gait_clock = false;
   int num_styles = 1;

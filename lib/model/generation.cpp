@@ -99,7 +99,7 @@ LatentProcess measure_latent_process(const Flow& flow, const Normalisation& norm
   // Sums of products at lags 0, 1 and 2 over each clip's frames: the biased estimator, whose
   // correlations are always a stationary process's.
   double sums[3] = {0, 0, 0};
-  long pairs = 0;
+  bool measured = false;
   for (const DatasetClip& clip : dataset.clips) {
     if (clip.test != test || clip.num_frames <= tau + 2) continue;
     const Eigen::MatrixXf poses = dataset.poses.middleRows(clip.first_frame, clip.num_frames).cast<float>();
@@ -111,9 +111,9 @@ LatentProcess measure_latent_process(const Flow& flow, const Normalisation& norm
     const Eigen::MatrixXd e = (z.bottomRows(clip.num_frames - tau).rowwise() - means.row(clip.style)).cast<double>();
     for (Eigen::Index t = 0; t < e.rows(); ++t)
       for (int k = 0; k <= 2 && k <= t; ++k) sums[k] += e.row(t).dot(e.row(t - k));
-    pairs += e.rows() - 2;
+    measured = true;
   }
-  if (pairs == 0 || !(sums[0] > 0))
+  if (!measured || !(sums[0] > 0))
     throw InputError(std::string("no ") + (test ? "test" : "training") +
                      " clip is long enough to measure the latent process (over " + std::to_string(tau + 2) +
                      " frames)");

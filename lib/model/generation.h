@@ -58,8 +58,8 @@ ad::Matrix encode_clip(const Flow& flow, const Normalisation& normalisation, con
 // deviations from their style's mean, pooled over channels and clips, give the
 // correlations at lags 1 and 2 (the biased estimator: sums of products over the sum of
 // squares, so that they are always a stationary process's), and the process is the AR(2)
-// of those. `dataset` holds the
-// model's control (control_dataset). InputError when the clips give no frame pair.
+// of those. `dataset` holds the model's control (control_dataset). InputError when no clip
+// is longer than tau + 2 frames.
 LatentProcess measure_latent_process(const Flow& flow, const Normalisation& normalisation, const Dataset& dataset,
                                      bool test = false);
 

@@ -29,7 +29,7 @@ struct TrainOptions {
   // 24 in the paper, on L_con summed over the 63 channels (1,512 on the mean used here);
   // with the gait clock, 300 gives steadier steps than 100 (flow-train(1)).
   float continuity_weight = 300.0f;
-  // Weight of the foot contact loss (below), in m/s: sampled motion's feet slide where the
+  // Weight of the foot contact loss (below) per m/s of sliding of sampled feet where the
   // data's stand. 0: off (the paper's loss).
   float foot_contact_weight = 15.0f;
   // In the linear step's fit, and in the steps when rollout (below) is 0. Without noise the

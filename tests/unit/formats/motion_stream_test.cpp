@@ -74,6 +74,15 @@ std::string error_of(std::string_view bytes) {
   return "no error";
 }
 
+TEST(MotionStream, AnOutputsEncodingIsItsFormatElseItsExtension) {
+  EXPECT_EQ(encoding_for("", "out.npz"), Encoding::npz);
+  EXPECT_EQ(encoding_for("", "dir.npz/out.npy"), Encoding::npy);
+  EXPECT_EQ(encoding_for("", "out.json"), Encoding::json);
+  EXPECT_EQ(encoding_for("", "-"), Encoding::json);
+  EXPECT_EQ(encoding_for("json", "out.npz"), Encoding::json);
+  EXPECT_EQ(encoding_for("npy", "-"), Encoding::npy);
+}
+
 TEST(MotionStream, JsonRoundTripIsExact) {
   const Motion m = full_motion();
   const std::string json = encode(m, Encoding::json);
