@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
   cli::add_contact_options(app, fix.contacts);
   app.add_option("--blend", fix.blend_frames, "Frames over which a pinned foot eases in and out")
       ->capture_default_str()->check(CLI::Range(0, 1000));
+  app.add_option("--soft-reach", fix.soft_reach,
+                 "Metres short of a leg's full reach from which a pinned ankle is eased toward the hip (0: exact)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--hand-window", fix.hand_window, "Frames of the hands' filter window (odd; 1 = off)")
       ->capture_default_str()->check(CLI::Range(1, 99) & CLI::Validator([](std::string& value) {
         return std::stoi(value) % 2 ? std::string() : "the window must be odd, not " + value;
@@ -49,7 +52,8 @@ int main(int argc, char** argv) {
              shortest(100.0 * report.sliding_after) + " cm/s over " + std::to_string(report.contact_runs) +
              " contact runs (" + (report.detected ? "detected" : "the stream's contacts") + ")" +
              (report.unreachable_frames ? "; " + std::to_string(report.unreachable_frames) +
-                                              " frames with a foot out of the leg's reach"
+                                              " frames with a foot out of the leg's reach (by up to " +
+                                              shortest(100.0 * report.largest_miss) + " cm)"
                                         : ""));
   });
 }

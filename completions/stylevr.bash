@@ -51,6 +51,7 @@ _stylevr_bvh_import() {
     --content) return 0 ;;
     --contact-speed) return 0 ;;
     --contact-height) return 0 ;;
+    --contact-hold-speed) return 0 ;;
     --dataset) _stylevr_compgen dir '' '' "$cur"; return 0 ;;
     --test-list) _stylevr_compgen file '' '' "$cur"; return 0 ;;
     --test-fraction) return 0 ;;
@@ -60,7 +61,7 @@ _stylevr_bvh_import() {
     --split-seed) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --joint-map\ -q\ --quiet\ --metres-per-unit\ --fps\ --style\ --content\ --contact-speed\ --contact-height\ --dataset\ --test-list\ --test-fraction\ --window\ --stride\ --min-frames\ --no-mirror\ --no-reverse\ --split-seed -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --joint-map\ -q\ --quiet\ --metres-per-unit\ --fps\ --style\ --content\ --contact-speed\ --contact-height\ --contact-hold-speed\ --dataset\ --test-list\ --test-fraction\ --window\ --stride\ --min-frames\ --no-mirror\ --no-reverse\ --split-seed -- "$cur")
     return 0
   fi
   _stylevr_compgen file '' bvh "$cur"
@@ -188,11 +189,13 @@ _stylevr_footfix() {
     --joint-map) _stylevr_compgen names cmu\ bandai-namco json "$cur"; return 0 ;;
     --contact-speed) return 0 ;;
     --contact-height) return 0 ;;
+    --contact-hold-speed) return 0 ;;
     --blend) return 0 ;;
+    --soft-reach) return 0 ;;
     --hand-window) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --joint-map\ -q\ --quiet\ --detect\ --contact-speed\ --contact-height\ --blend\ --hand-window -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --joint-map\ -q\ --quiet\ --detect\ --contact-speed\ --contact-height\ --contact-hold-speed\ --blend\ --soft-reach\ --hand-window -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"
@@ -221,10 +224,11 @@ _stylevr_motion_eval() {
     --sliding-height) return 0 ;;
     --contact-speed) return 0 ;;
     --contact-height) return 0 ;;
+    --contact-hold-speed) return 0 ;;
     --classifier-steps) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --latent-correlation\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --classifier-steps -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --latent-correlation\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --contact-hold-speed\ --classifier-steps -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"

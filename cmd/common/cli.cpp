@@ -121,6 +121,11 @@ void add_contact_options(CLI::App& app, ContactOptions& contacts) {
                  "(its 5% height quantile), m")
       ->capture_default_str()
       ->check(number_in(0, 10));
+  app.add_option("--contact-hold-speed", contacts.hold_speed,
+                 "Foot contact: once planted, a foot joint stays in contact while slower than this, m/s "
+                 "(0: no hold)")
+      ->capture_default_str()
+      ->check(number_in(0, 100));
 }
 
 const JointMap* Tool::joint_map() {

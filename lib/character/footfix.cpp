@@ -1,5 +1,6 @@
 #include "character/footfix.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -89,59 +90,90 @@ FrameFlags stream_contacts(const Motion& motion, const std::array<std::string, 4
   return flags;
 }
 
-// Per frame, where the foot joint of contact column k is to be (3 columns per joint): its
-// run's average inside a run; just outside, where it was plus the run's correction at
-// that end, fading out, so that the swing keeps its own motion.
-Poses pinned_targets(const Poses& points, const FrameFlags& flags, int blend_frames, int& runs) {
+// Per frame, how far each leg's foot moves (frames x 6: left, right). Inside a stance
+// (frames in which the foot's ankle or toe is in contact) it moves by minus the planted
+// joint's drift since the stance began (the ankle while it stands, else the toe), plus that
+// drift's mean over the stance, so that the planted joint stays on one place and the foot
+// pivots on it. The foot keeps the stream's orientation: a flat foot that the stream turns
+// turns about its ankle. Just outside a stance, its correction at that end fades out, so
+// that the swing keeps its own motion.
+Poses foot_corrections(const Poses& points, const FrameFlags& flags, int blend_frames, int& stances) {
   const Eigen::Index frames = points.rows();
-  Poses targets(frames, 12);
-  for (int k = 0; k < 4; ++k) {
-    const int joint = sk::kFootJoints[k];
-    Poses correction = Poses::Zero(frames, 3);
-    std::vector<bool> pinned_at(frames, false);
+  Poses corrections = Poses::Zero(frames, 6);
+  for (int side = 0; side < 2; ++side) {
+    const Leg& leg = kLegs[side];
+    auto correction = corrections.middleCols<3>(3 * side);
+    const auto stands = [&](Eigen::Index t, int column) { return flags(t, column) != 0; };
+    const auto planted = [&](Eigen::Index t) { return stands(t, leg.ankle_contact) || stands(t, leg.toe_contact); };
+    std::vector<bool> inside(frames, false);
     for (Eigen::Index start = 0; start < frames;) {
-      if (!flags(start, k)) { ++start; continue; }
-      Eigen::Index end = start;
-      while (end < frames && flags(end, k)) ++end;
-      Vector3d pinned = Vector3d::Zero();
-      for (Eigen::Index t = start; t < end; ++t) pinned += point(points, t, joint);
-      pinned /= static_cast<double>(end - start);
-      ++runs;
+      if (!planted(start)) { ++start; continue; }
+      Eigen::Index end = start + 1;
+      while (end < frames && planted(end)) ++end;
+      ++stances;
+      Vector3d drift = Vector3d::Zero(), mean = Vector3d::Zero();
       for (Eigen::Index t = start; t < end; ++t) {
-        correction.row(t) = (pinned - point(points, t, joint)).transpose();
-        pinned_at[t] = true;
+        if (t > start) {
+          const int joint = stands(t, leg.ankle_contact) && stands(t - 1, leg.ankle_contact) ? leg.ankle : leg.toe;
+          drift += point(points, t, joint) - point(points, t - 1, joint);
+        }
+        correction.row(t) = -drift.transpose();
+        mean += drift / static_cast<double>(end - start);
+        inside[t] = true;
       }
-      const Vector3d at_start = pinned - point(points, start, joint), at_end = pinned - point(points, end - 1, joint);
+      for (Eigen::Index t = start; t < end; ++t) correction.row(t) += mean.transpose();
+      const Eigen::RowVector3d at_start = correction.row(start), at_end = correction.row(end - 1);
       for (Eigen::Index d = 1; d <= blend_frames; ++d) {
         const double weight = 0.5 * (1.0 + std::cos(kPi * static_cast<double>(d) / (blend_frames + 1)));
-        if (start - d >= 0 && !pinned_at[start - d]) correction.row(start - d) += weight * at_start.transpose();
-        if (end - 1 + d < frames && !flags(end - 1 + d, k)) correction.row(end - 1 + d) += weight * at_end.transpose();
+        if (start - d >= 0 && !inside[start - d]) correction.row(start - d) += weight * at_start;
+        if (end - 1 + d < frames && !planted(end - 1 + d)) correction.row(end - 1 + d) += weight * at_end;
       }
       start = end;
     }
-    for (Eigen::Index t = 0; t < frames; ++t)
-      targets.row(t).segment<3>(3 * k) = points.row(t).segment<3>(3 * joint) + correction.row(t);
   }
-  return targets;
+  return corrections;
 }
 
 // Where a leg's knee, ankle and toe go at frame t for its targets.
 struct LegSolution {
   Vector3d knee, ankle, toe;
   bool reached;
+  double miss;  // m, from the ankle to its place
 };
-LegSolution solve_leg(const Poses& points, const Poses& targets, Eigen::Index t, const Leg& leg) {
+// How far toward the toes a knee's bending direction leans at most (m, added to its offset
+// from the hip-ankle line; as far as the ankle is moved, up to this): enough to decide the
+// side of a nearly straight leg, and nothing where the leg is left as it is.
+constexpr double kKneeLean = 0.05;
+
+// The leg solved for the foot's places. Soft inverse kinematics, so that the leg does not
+// snap straight: past reach - soft (m) a distance d from the hip is eased to
+// e(d) = reach - soft + soft (1 - exp((reach - soft - d) / soft)), and the ankle's place is
+// put at e(its distance) - e(the stream's ankle's distance) + the stream's ankle's distance,
+// so that where nothing is corrected nothing moves. The knee bends across the hip-ankle
+// line as the stream bends it, leaning toward the toes, so that a nearly straight leg does
+// not flip its knee back.
+LegSolution solve_leg(const Poses& points, Eigen::Index t, const Leg& leg, const Vector3d& ankle_target,
+                      const Vector3d& toe_target, double soft) {
   const Vector3d hip = point(points, t, leg.hip), knee = point(points, t, leg.knee);
   const Vector3d ankle = point(points, t, leg.ankle), toe = point(points, t, leg.toe);
-  const Vector3d ankle_target = targets.row(t).segment<3>(3 * leg.ankle_contact).transpose();
-  const Vector3d toe_target = targets.row(t).segment<3>(3 * leg.toe_contact).transpose();
+  const double reach = (knee - hip).norm() + (ankle - knee).norm();
+  const auto eased = [&](double d) {
+    return soft > 0.0 && d > reach - soft ? reach - soft + soft * (1.0 - std::exp((reach - soft - d) / soft)) : d;
+  };
+  const double distance = (ankle_target - hip).norm(), own = (ankle - hip).norm();
+  const Vector3d place = distance > 0.0 ? Vector3d(hip + (ankle_target - hip) / distance *
+                                                             (eased(distance) - eased(own) + own))
+                                        : ankle_target;
+  const Vector3d line = (ankle - hip).normalized();
+  Vector3d forward = toe - ankle;
+  forward.y() = 0.0;
+  const double lean = forward.norm() > 1e-9 ? std::min((ankle_target - ankle).norm(), kKneeLean) : 0.0;
+  const Vector3d bend = (knee - hip) - (knee - hip).dot(line) * line + lean * forward.normalized();
   LegSolution solution;
-  solution.knee = two_bone_ik(hip, knee, ankle, ankle_target, &solution.reached);
-  solution.ankle = solution.knee + (ankle - knee).norm() * (ankle_target - solution.knee).normalized();
-  const Vector3d foot = toe - ankle;
-  const bool toe_moved = (toe_target - toe).squaredNorm() > 0.0;
-  solution.toe = toe_moved ? Vector3d(solution.ankle + foot.norm() * (toe_target - solution.ankle).normalized())
-                           : Vector3d(solution.ankle + foot);
+  solution.knee = two_bone_ik(hip, knee, ankle, place, &solution.reached, &bend);
+  solution.ankle = solution.knee + (ankle - knee).norm() * (place - solution.knee).normalized();
+  solution.miss = (solution.ankle - ankle_target).norm();
+  solution.toe = solution.ankle + (toe - ankle).norm() * (toe_target - solution.ankle).normalized();
   return solution;
 }
 
@@ -206,7 +238,7 @@ Motion footfix(const Motion& input, const Rig* rig, const FootfixOptions& option
   if (report.detected) flags = detect_contacts(points, input.fps, options.contacts);
   report.sliding_before = foot_sliding(points, flags, input.fps, &report.contact_pairs);
 
-  const Poses targets = pinned_targets(points, flags, options.blend_frames, report.contact_runs);
+  const Poses corrections = foot_corrections(points, flags, options.blend_frames, report.contact_runs);
   Poses fixed = points;
   std::vector<bool> hip_tree[2], knee_tree[2], ankle_tree[2];
   if (rig)
@@ -219,8 +251,11 @@ Motion footfix(const Motion& input, const Rig* rig, const FootfixOptions& option
     bool all_reached = true;
     for (int side = 0; side < 2; ++side) {
       const Leg& leg = kLegs[side];
-      const LegSolution solution = solve_leg(points, targets, t, leg);
+      const Vector3d correction = corrections.row(t).segment<3>(3 * side).transpose();
+      const LegSolution solution = solve_leg(points, t, leg, point(points, t, leg.ankle) + correction,
+                                             point(points, t, leg.toe) + correction, options.soft_reach);
       all_reached = all_reached && solution.reached;
+      report.largest_miss = std::max(report.largest_miss, solution.miss);
       if (!rig) {
         set_point(fixed, t, leg.knee, solution.knee);
         set_point(fixed, t, leg.ankle, solution.ankle);

@@ -1,15 +1,18 @@
 // Foot and hand clean-up (paper Sec. IV-C): feet pinned to the floor while they stand on
 // it, hand jitter filtered.
 //
-// Feet (paper Algorithm 1). Contacts are the stream's own, or detected (kinematics/
-// contacts.h) when it has none or when asked. For each foot joint (ankle and toe of each
-// leg) and each run of frames in contact, the joint's position is averaged over the run;
-// at every frame of the run the leg is solved to put the ankle there by two-bone inverse
-// kinematics (character/two_bone_ik.h: exact, bone lengths and the knee's bending plane
-// kept), and the foot turns about the ankle to put the toe on its own average. Over
-// `blend_frames` frames before and after a run the run's correction at that end (pinned
-// place minus where the joint was) fades out by a raised cosine, added to where the joint
-// is, so that nothing pops and the swing keeps its own motion.
+// Feet (paper Algorithm 1, per foot). Contacts are the stream's own, or detected
+// (kinematics/contacts.h, kGeneratedContacts by default) when it has none or when asked. A
+// foot's stance is a run of frames in which its ankle or toe is in contact. Through a
+// stance the foot is moved against the planted joint's drift (the ankle while it is in
+// contact, else the toe), so that the planted joint stays on one place, its average over
+// the stance, and the foot pivots on it as it rolls from heel to toe; at every frame the
+// leg is solved to put the ankle there by two-bone inverse kinematics (character/
+// two_bone_ik.h: exact, bone lengths and the knee's bending plane kept), and the foot keeps
+// its orientation, turned about the ankle as far as the toe's place needs. Over
+// `blend_frames` frames before and after a stance the stance's correction at that end
+// fades out by a raised cosine, added to where the foot is, so that nothing pops and the
+// swing keeps its own motion.
 //
 // Hands: the wrist relative to the elbow and the hand tip relative to the wrist are
 // filtered over time by a binomial (discrete Gaussian) window of `hand_window` frames,
@@ -27,9 +30,12 @@
 namespace svr {
 
 struct FootfixOptions {
-  ContactOptions contacts;  // detection thresholds
+  ContactOptions contacts = kGeneratedContacts;  // detection thresholds
   bool detect = false;      // detect contacts even when the stream has them
   int blend_frames = 5;
+  // m: a pinned ankle within this of its leg's full reach is eased toward the hip (soft
+  // inverse kinematics), so that the leg does not snap straight; 0: exact.
+  double soft_reach = 0.02;
   int hand_window = 3;      // odd; 1 leaves the hands as they are
 };
 
@@ -37,8 +43,9 @@ struct FootfixReport {
   double sliding_before = 0.0;  // m/s, kinematics/contacts.h foot_sliding(), same contacts
   double sliding_after = 0.0;
   long contact_pairs = 0;       // frame pairs in contact, summed over the foot joints
-  int contact_runs = 0;
+  int contact_runs = 0;          // stances, summed over the feet
   int unreachable_frames = 0;   // frames where a pinned ankle was out of the leg's reach
+  double largest_miss = 0.0;    // m: the farthest an ankle stayed from its place
   bool detected = false;        // the contacts were detected, not the stream's
 };
 

@@ -7,7 +7,8 @@
 namespace svr {
 
 Eigen::Vector3d two_bone_ik(const Eigen::Vector3d& root, const Eigen::Vector3d& middle,
-                            const Eigen::Vector3d& end, const Eigen::Vector3d& target, bool* reached) {
+                            const Eigen::Vector3d& end, const Eigen::Vector3d& target, bool* reached,
+                            const Eigen::Vector3d* bend) {
   const double upper = (middle - root).norm(), lower = (end - middle).norm();
   const Eigen::Vector3d to_target = target - root;
   const double wanted = to_target.norm();
@@ -17,9 +18,10 @@ Eigen::Vector3d two_bone_ik(const Eigen::Vector3d& root, const Eigen::Vector3d& 
   if (reached) *reached = wanted <= longest && wanted >= shortest;
   const Eigen::Vector3d along = wanted > 1e-12 ? Eigen::Vector3d(to_target / wanted)
                                                : Eigen::Vector3d((end - root).normalized());
-  // The bending side: the middle joint's offset across the root-target line.
-  Eigen::Vector3d across = (middle - root) - (middle - root).dot(along) * along;
-  if (across.norm() < 1e-9 * std::max(upper, 1e-9)) {
+  // The bending side: `bend`, or the middle joint's offset, across the root-target line.
+  const Eigen::Vector3d side = bend ? *bend : Eigen::Vector3d(middle - root);
+  Eigen::Vector3d across = side - side.dot(along) * along;
+  if (across.norm() < 1e-9 * (bend ? side.norm() : std::max(upper, 1e-9))) {
     across = (end - root).cross(along).cross(along);  // any direction across the line
     if (across.norm() < 1e-12) across = along.unitOrthogonal();
   }

@@ -338,7 +338,9 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
     trajectories.windows.push_back({static_cast<int>(k), 0, options.long_frames});
     trajectories.poses.middleRows(first, options.long_frames) = local.local;
     trajectories.displacements.middleRows(first, options.long_frames) = local.displacements;
-    trajectories.contacts.middleRows(first, options.long_frames) = motion.contacts->flags;
+    // Their clock read as a real clip's is, from contacts detected as bvh-import detects them.
+    trajectories.contacts.middleRows(first, options.long_frames) =
+        detect_contacts(motion.positions.cast<double>(), motion.fps, options.quality.contacts);
     long_motions.push_back(std::move(motion));
     long_bones.push_back(bones[i]);
     long_styles.push_back(styles[i]);

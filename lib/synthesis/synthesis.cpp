@@ -31,7 +31,7 @@ Motion to_world_motion(const Poses& local, const Poses& root, double fps) {
   clip.local = local;
   clip.world = to_world_poses(local, root);
   clip.displacements = displacements_from_root(root);
-  clip.contacts = detect_contacts(clip.world, fps);
+  clip.contacts = detect_contacts(clip.world, fps, kGeneratedContacts);
   return to_motion(clip);
 }
 

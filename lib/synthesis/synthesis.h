@@ -2,7 +2,7 @@
 // (formats/model_file.h): stylized generation along given displacements (eq. 15) and style
 // transfer from one clip to another (eqs. 13-14). Both give the 21-joint world positions
 // along the root trajectory, with the labels the model used, and foot contacts detected
-// on the result.
+// on the result (kinematics/contacts.h kGeneratedContacts).
 #pragma once
 
 #include <cstdint>

@@ -66,6 +66,21 @@ assert m["positions"][:, :, 1].min() > -0.1, "below the floor"' path.json contro
   run -0 jq -e '.bones < 6 and .jitter_ratio < 3' <<<"$output"
 }
 
+# footfix on generated motion: the feet of a generated walk creep while they stand; after
+# footfix a foot is planted in nearly every frame (real walks: 90%), the feet slide at under
+# 60% of the speed they did, and the motion shakes no more than a fifth more.
+@test "footfix plants the feet of a generated walk" {
+  need_jq
+  "$SVR_BIN/traj-draw-import" -q "$PATHS/walk.csv" | "$SVR_BIN/velocity-design" -q --style neutral --gait walk |
+    "$SVR_BIN/flow-sample" -q --seed 1 -o generated.npz
+  "$SVR_BIN/footfix" -q generated.npz -o fixed.npz
+  run -0 "$SVR_BIN/motion-eval" -q --no-classifiers generated.npz fixed.npz
+  echo "$output" | jq -c '.motions[] | {name, foot_sliding_cm_s, planted_share, jitter_m_s3}' >&3
+  jq -e '.motions as [$before, $after] | $after.planted_share >= 0.85 and
+    $after.planted_share > $before.planted_share and $after.foot_sliding_cm_s < 0.6 * $before.foot_sliding_cm_s and
+    $after.jitter_m_s3 < 1.2 * $before.jitter_m_s3' <<<"$output" || fail "footfix: $output"
+}
+
 # The issue's whole chain on real data: a generated walk and an imported Xia walk through
 # retarget | footfix | export-gltf give GLB files that the Khronos validator passes and
 # three.js plays with the motion's duration and the avatar's joints, with the feet

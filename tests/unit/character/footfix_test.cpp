@@ -20,6 +20,13 @@ Motion sliding_motion() {
   return motion;
 }
 
+// Pinned exactly, without the soft reach that eases a nearly straight leg.
+FootfixOptions exact() {
+  FootfixOptions options;
+  options.soft_reach = 0.0;
+  return options;
+}
+
 double bone(const Motion& m, int t, int a, int b) {
   return (test::joint_position(m, t, a) - test::joint_position(m, t, b)).norm();
 }
@@ -27,9 +34,9 @@ double bone(const Motion& m, int t, int a, int b) {
 TEST(Footfix, PinsTheFootOnPositionsAndKeepsTheLegsBones) {
   const Motion input = sliding_motion();
   FootfixReport report;
-  const Motion output = footfix(input, nullptr, FootfixOptions{}, report);
+  const Motion output = footfix(input, nullptr, exact(), report);
   EXPECT_FALSE(report.detected);
-  EXPECT_EQ(report.contact_runs, 2);
+  EXPECT_EQ(report.contact_runs, 1);  // one stance of the left foot
   EXPECT_GT(report.sliding_before, 0.05);
   EXPECT_LT(report.sliding_after, 0.2 * report.sliding_before);
   // Where the leg reaches the run's average, the ankle is there.
@@ -55,19 +62,69 @@ TEST(Footfix, PinsTheFootOnPositionsAndKeepsTheLegsBones) {
   EXPECT_LT(step_in, 0.05);
 }
 
+TEST(Footfix, TheFootPivotsOnItsToeAfterTheHeelLifts) {
+  // The left ankle stands in frames 10 to 19, the toe in frames 10 to 29: one stance, and
+  // from frame 20 the toe is the planted joint.
+  Motion input = sliding_motion();
+  input.contacts->flags.block(20, 0, 10, 1).setZero();
+  FootfixReport report;
+  const Motion output = footfix(input, nullptr, exact(), report);
+  EXPECT_EQ(report.contact_runs, 1);
+  double toe_in = 0.0, toe_out = 0.0;
+  for (int t = 21; t < 30; ++t) {
+    toe_in += (test::joint_position(input, t, sk::kLeftToeBase) - test::joint_position(input, t - 1, sk::kLeftToeBase)).norm();
+    toe_out += (test::joint_position(output, t, sk::kLeftToeBase) - test::joint_position(output, t - 1, sk::kLeftToeBase)).norm();
+  }
+  EXPECT_GT(toe_in, 0.05);
+  EXPECT_LT(toe_out, 0.02 * toe_in);
+  // Across the heel's lift the toe does not jump.
+  EXPECT_LT((test::joint_position(output, 20, sk::kLeftToeBase) - test::joint_position(output, 19, sk::kLeftToeBase)).norm(),
+            0.01);
+}
+
 TEST(Footfix, PinsTheFootOnARetargetedStream) {
   const Rig rig = builtin_avatar();
   const Motion sliding = sliding_motion();
   Motion input = retarget(sliding, rig).motion;
   FootfixReport report;
-  const Motion output = footfix(input, &rig, FootfixOptions{}, report);
+  const Motion output = footfix(input, &rig, exact(), report);
   EXPECT_GT(report.sliding_before, 0.05);
-  EXPECT_LT(report.sliding_after, 1e-3);
+  // The ankle stands still; the toe turns with the foot about it, as the stream turns it.
+  EXPECT_LT(report.sliding_after, 0.2 * report.sliding_before);
+  const auto joint = [&](const Motion& m, int t, int k) { return test::joint_position(m, t, rig.points[k].joint); };
+  Eigen::Vector3d pinned = Eigen::Vector3d::Zero();
+  for (int t = 10; t < 30; ++t) pinned += joint(input, t, sk::kLeftFoot) / 20.0;
+  int reached = 0;
+  for (int t = 10; t < 30; ++t) {
+    const double reach = (joint(input, t, sk::kLeftLeg) - joint(input, t, sk::kLeftUpLeg)).norm() +
+                         (joint(input, t, sk::kLeftFoot) - joint(input, t, sk::kLeftLeg)).norm();
+    if ((pinned - joint(input, t, sk::kLeftUpLeg)).norm() > reach - 1e-6) continue;
+    ++reached;
+    EXPECT_LT((joint(output, t, sk::kLeftFoot) - pinned).norm(), 1e-5) << "frame " << t;
+  }
+  EXPECT_GE(reached, 10);
   for (int t = 0; t < 50; ++t)
     for (int j = 1; j < rig.num_joints(); ++j) {
       EXPECT_NEAR(bone(output, t, j, rig.skeleton.parents[j]), rig.skeleton.offsets[j].norm(), 1e-5);
       EXPECT_NEAR(output.rotations.row(t).segment<4>(4 * j).norm(), 1.0f, 1e-5f);
     }
+}
+
+TEST(Footfix, SoftReachEasesOnlyWhatItCorrects) {
+  // The test motion's legs are nearly straight, so its pinned ankle is within the soft
+  // reach: eased toward the hip, a little short of its place, and nothing else moves.
+  const Motion input = sliding_motion();
+  FootfixReport soft_report, exact_report;
+  const Motion soft = footfix(input, nullptr, FootfixOptions{}, soft_report);
+  const Motion pinned = footfix(input, nullptr, exact(), exact_report);
+  EXPECT_LT(soft_report.sliding_after, 0.2 * soft_report.sliding_before);
+  for (int t = 10; t < 30; ++t)
+    EXPECT_LT((test::joint_position(soft, t, sk::kLeftFoot) - test::joint_position(pinned, t, sk::kLeftFoot)).norm(),
+              FootfixOptions{}.soft_reach)
+        << "frame " << t;
+  for (const int t : {0, 2, 40, 49})
+    for (const int k : {sk::kLeftLeg, sk::kLeftFoot, sk::kLeftToeBase, sk::kRightLeg, sk::kRightFoot, sk::kRightToeBase})
+      EXPECT_EQ(test::joint_position(soft, t, k), test::joint_position(input, t, k)) << "frame " << t << " joint " << k;
 }
 
 TEST(Footfix, HandFilterSmoothsJitter) {

@@ -41,5 +41,20 @@ TEST(TwoBoneIk, StraightLimbStillBends) {
   EXPECT_TRUE(new_knee.allFinite());
 }
 
+TEST(TwoBoneIk, BendsTowardTheGivenDirection) {
+  // A knee 1 mm behind a straight leg, its ankle pulled 30 cm up: by default it bends
+  // back, with a forward direction it bends forward, at the same lengths.
+  const Vector3d hip(0, 1, 0), knee(0, 0.5, -0.001), ankle(0, 0, 0), target(0, 0.3, 0);
+  const Vector3d forward(0, 0, 1);
+  EXPECT_LT(two_bone_ik(hip, knee, ankle, target).z(), -0.1);
+  bool reached = false;
+  const Vector3d bent = two_bone_ik(hip, knee, ankle, target, &reached, &forward);
+  EXPECT_TRUE(reached);
+  EXPECT_GT(bent.z(), 0.1);
+  EXPECT_NEAR(bent.x(), 0.0, 1e-12);
+  EXPECT_NEAR((bent - hip).norm(), (knee - hip).norm(), 1e-12);
+  EXPECT_NEAR((target - bent).norm(), (ankle - knee).norm(), 1e-12);
+}
+
 }  // namespace
 }  // namespace svr

@@ -27,5 +27,30 @@ TEST(Contacts, PlantedSlowAndLowFootOnly) {
   EXPECT_EQ(flags.col(3).cast<int>().sum(), frames);  // right toe, still on the floor
 }
 
+TEST(Contacts, HoldSpeedKeepsACreepingFootPlanted) {
+  // The left ankle stands still for 10 frames, creeps at 0.5 m/s for 20 and swings at 2 m/s;
+  // the right ankle creeps at 0.5 m/s throughout, never slow enough to be planted.
+  const int frames = 40;
+  Poses world = Poses::Zero(frames, sk::kPoseSize);
+  double z = 0.0;
+  for (int t = 0; t < frames; ++t) {
+    if (t > 0) z += (t < 10 ? 0.0 : t < 30 ? 0.5 : 2.0) / 30.0;
+    world(t, 3 * sk::kLeftFoot + 2) = z;
+    world(t, 3 * sk::kRightFoot + 2) = 0.5 * t / 30.0;
+  }
+  const FrameFlags plain = detect_contacts(world, 30.0);
+  EXPECT_EQ(plain.col(0).cast<int>().sum(), 10);  // frames 0 to 9 (central differences)
+  ContactOptions hold;
+  hold.hold_speed = 0.7;
+  const FrameFlags held = detect_contacts(world, 30.0, hold);
+  EXPECT_EQ(held.col(0).cast<int>().sum(), 29);   // frames 0 to 28; frame 29 reaches into the swing
+  EXPECT_EQ(held(28, 0), 1);
+  EXPECT_EQ(held(29, 0), 0);
+  EXPECT_EQ(held.col(2).cast<int>().sum(), 0);
+  // Without a hold speed above max_speed, the hold changes nothing.
+  hold.hold_speed = 0.2;
+  EXPECT_EQ(detect_contacts(world, 30.0, hold), plain);
+}
+
 }  // namespace
 }  // namespace svr
