@@ -143,7 +143,7 @@ struct LegSolution {
 // How far toward the toes a knee's bending direction leans at most (m, added to its offset
 // from the hip-ankle line; as far as the ankle is moved, up to this): enough to decide the
 // side of a nearly straight leg, and nothing where the leg is left as it is.
-constexpr double kKneeLean = 0.05;
+constexpr double kKneeLean = 0.01;
 
 // The leg solved for the foot's places. Soft inverse kinematics, so that the leg does not
 // snap straight: past reach - soft (m) a distance d from the hip is eased to

@@ -8,8 +8,8 @@
 // contact, else the toe), so that the planted joint stays on one place, its average over
 // the stance, and the foot pivots on it as it rolls from heel to toe; at every frame the
 // leg is solved to put the ankle there by two-bone inverse kinematics (character/
-// two_bone_ik.h: exact, bone lengths and the knee's bending plane kept), and the foot keeps
-// its orientation, turned about the ankle as far as the toe's place needs. Over
+// two_bone_ik.h, bone lengths kept; the knee and the soft reach as in footfix.cpp
+// solve_leg), and the foot keeps the stream's orientation. Over
 // `blend_frames` frames before and after a stance the stance's correction at that end
 // fades out by a raised cosine, added to where the foot is, so that nothing pops and the
 // swing keeps its own motion.
