@@ -26,7 +26,7 @@ struct ContactOptions {
 inline constexpr ContactOptions kGeneratedContacts{
     .max_speed = 0.3, .max_height = 0.03, .hold_speed = 0.7, .body_share = 0.2};
 
-// flags(t, k) for the joints skeleton21::kFootJoints[k]: speed (central differences) and
+// flags(t, k) for the joints skeleton21::kFootJoints[k]: speed and
 // height above standing height both under their thresholds, or, with a hold speed, inside
 // a run of frames under the hold speed and max_height that has such a frame. Speeds are
 // central differences. Needs fps > 0.

@@ -47,6 +47,13 @@ TEST(Contacts, HoldSpeedKeepsACreepingFootPlanted) {
   EXPECT_EQ(held(28, 0), 1);
   EXPECT_EQ(held(29, 0), 0);
   EXPECT_EQ(held.col(2).cast<int>().sum(), 0);
+  // With the hips moving at 2 m/s and a fifth of their speed added, the right ankle's
+  // creep is slow enough to stand.
+  for (int t = 0; t < frames; ++t) world(t, 3 * sk::kHips + 2) = 2.0 * t / 30.0;
+  ContactOptions body = hold;
+  body.body_share = 0.2;
+  EXPECT_EQ(detect_contacts(world, 30.0, body).col(2).cast<int>().sum(), frames);
+  EXPECT_EQ(detect_contacts(world, 30.0, hold).col(2).cast<int>().sum(), 0);
   // Without a hold speed above max_speed, the hold changes nothing.
   hold.hold_speed = 0.2;
   EXPECT_EQ(detect_contacts(world, 30.0, hold), plain);
