@@ -111,7 +111,7 @@ paper-table: $(EVAL_DATASET)
 	$(foreach a,$(FOUND),$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(ABLATIONS)/$(a).npz \
 	  --classifiers $(CLASSIFIERS) --json $(PAPER)/$(a).json &&) true
 	$(PYTHON) paper_table.py --out $(PAPER) --started $$(cat $(OUT)/paper-table.start) \
-	  --classifiers $(CLASSIFIERS) --dataset-source $(EVAL_CLIPS) --not-found "$(filter-out $(FOUND),$(ABLATION_NAMES))" \
+	  --classifiers $(CLASSIFIERS) --dataset-source $(EVAL_CLIPS) --not-found "$(foreach a,$(filter-out $(FOUND),$(ABLATION_NAMES)),$(a)$(if $(wildcard $(ABLATIONS)/$(a).log.jsonl),:$(ABLATIONS)/$(a).log.jsonl))" \
 	  FlowSMM=$(PAPER)/flowsmm.json:$(FLOWSMM:.npz=.log.jsonl) \
 	  $(if $(LEAVE_OUT),FlowSMM-left-out=$(PAPER)/flowsmm-left-out.json) \
 	  $(foreach a,$(FOUND),$(a)=$(PAPER)/$(a).json:$(ABLATIONS)/$(a).log.jsonl)

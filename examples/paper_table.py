@@ -18,7 +18,8 @@ parser.add_argument("--out", required=True)
 parser.add_argument("--started", type=float)
 parser.add_argument("--classifiers", default="")
 parser.add_argument("--dataset-source", default="")
-parser.add_argument("--not-found", default="", help="ablations whose model file was not found")
+parser.add_argument("--not-found", default="",
+                    help="ablations whose model file was not found, each NAME or NAME:TRAINING_LOG.jsonl")
 parser.add_argument("models", nargs="+")
 args = parser.parse_args()
 
@@ -89,13 +90,35 @@ lines.append("Test clips: the test split of `%s` (%d clips, %d frames at 30 fps;
                  source, first["test"]["clips"], first["test"]["frames"], first["options"]["temperature"],
                  first["options"]["takes"], first["options"]["seed"]))
 ablations = [NAMES.get(name, name) for name, _, _ in models[1:] if not name.startswith("FlowSMM")]
-missing = [NAMES.get(name, name) for name in args.not_found.split()]
+
+
+def unfinished(item):
+    """An ablation without a model file, and what its training log says of it."""
+    name, _, log_path = item.partition(":")
+    if not log_path or not os.path.exists(log_path):
+        return NAMES.get(name, name) + " (not trained yet)"
+    with open(log_path) as f:
+        rows = [json.loads(line) for line in f if line.strip()]
+    tests = [(r["step"], r["test_nll"]) for r in rows if "test_nll" in r]
+    if not rows or not tests:
+        return NAMES.get(name, name) + " (not trained yet)"
+    best = min(tests, key=lambda t: t[1])
+    text = "%s (no model file; its log stops at step {:,}".format(rows[-1]["step"]) % NAMES.get(name, name)
+    if tests[-1][1] > best[1] + 50:
+        text += ", diverged: test NLL %.1f per frame at its best (step {:,}), %.1f at step {:,})".format(
+            best[0], tests[-1][0]) % (best[1], tests[-1][1])
+    else:
+        text += ", test NLL %.1f)" % tests[-1][1]
+    return text
+
+
+missing = [unfinished(item) for item in args.not_found.split()]
 lines.append("")
 lines.append("Ablations (`make -C examples ablations`, `make -C examples ablations-more`, each with the "
              "default model's recipe when it was trained; the steps and training contexts columns say "
              "which): %s%s." % (
                  ", ".join(ablations) or "none",
-                 "; not trained yet: " + ", ".join(missing) if missing else ""))
+                 "; not measured: " + ", ".join(missing) if missing else ""))
 if args.classifiers and os.path.exists(args.classifiers):
     lines.append("")
     lines.append("Recognition by the classifiers `%s` (motion-eval --train-classifiers; trained on the "
