@@ -103,12 +103,13 @@ def unfinished(item):
     if not rows or not tests:
         return NAMES.get(name, name) + " (not trained yet)"
     best = min(tests, key=lambda t: t[1])
-    text = "%s (no model file; its log stops at step {:,}".format(rows[-1]["step"]) % NAMES.get(name, name)
+    label = NAMES.get(name, name)
+    text = f"{label} (no model file; its log stops at step {rows[-1]['step']:,}"
     if tests[-1][1] > best[1] + 50:
-        text += ", diverged: test NLL %.1f per frame at its best (step {:,}), %.1f at step {:,})".format(
-            best[0], tests[-1][0]) % (best[1], tests[-1][1])
+        text += (f", diverged: test NLL {best[1]:.1f} per frame at its best (step {best[0]:,}), "
+                 f"{tests[-1][1]:.1f} at step {tests[-1][0]:,})")
     else:
-        text += ", test NLL %.1f)" % tests[-1][1]
+        text += f", test NLL {tests[-1][1]:.1f})"
     return text
 
 

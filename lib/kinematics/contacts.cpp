@@ -19,6 +19,11 @@ FrameFlags detect_contacts(const Poses& world, double fps, const ContactOptions&
     if (horizontal) step.y() = 0.0;
     return step.norm() * fps / static_cast<double>(after - before);
   };
+  // What the body's speed adds to both speeds, per frame.
+  std::vector<double> body(static_cast<size_t>(frames), 0.0);
+  if (options.body_share > 0.0)
+    for (Eigen::Index t = 0; t < frames; ++t)
+      body[size_t(t)] = options.body_share * speed_at(3 * skeleton21::kHips, t, true);
   for (size_t k = 0; k < skeleton21::kFootJoints.size(); ++k) {
     const int column = 3 * skeleton21::kFootJoints[k];
     std::vector<double> heights;
@@ -30,10 +35,9 @@ FrameFlags detect_contacts(const Poses& world, double fps, const ContactOptions&
     std::vector<bool> planted(static_cast<size_t>(frames)), held(static_cast<size_t>(frames));
     for (Eigen::Index t = 0; t < frames; ++t) {
       const double speed = speed_at(column, t, false);
-      const double body = options.body_share > 0.0 ? options.body_share * speed_at(3 * skeleton21::kHips, t, true) : 0.0;
       const bool low = world(t, column + 1) - standing < options.max_height;
-      planted[size_t(t)] = low && speed < options.max_speed + body;
-      held[size_t(t)] = low && speed < hold + body;
+      planted[size_t(t)] = low && speed < options.max_speed + body[size_t(t)];
+      held[size_t(t)] = low && speed < hold + body[size_t(t)];
     }
     // Each run of held frames is a contact when a frame of it is planted.
     for (Eigen::Index start = 0; start < frames;) {
