@@ -41,12 +41,18 @@ int main(int argc, char** argv) {
   app.add_option("--foot-contact-weight", train.foot_contact_weight,
                  "Weight of the foot contact loss: the sliding (m/s) of sampled feet where the data's stand; 0: off")
       ->capture_default_str()->check(cli::number_in(0, 1e6));
+  app.add_option("--bone-length-weight", train.bone_length_weight,
+                 "Weight of the bone length loss: the relative deviation of sampled bones from the data's; 0: off")
+      ->capture_default_str()->check(cli::number_in(0, 1e6));
   app.add_option("--context-dropout", train.context.dropout, "Probability of dropping a frame's context poses (where --context-noise applies)")
       ->capture_default_str()->check(cli::number_in(0, 1));
   app.add_option("--context-noise", train.context.noise, "Largest standard deviation of the noise on the context poses of the rows the linear step is fitted to, and of every training row with --rollout 0 (normalised units; each row draws its own from 0 up to it)")
       ->capture_default_str()->check(cli::number_in(0, 10));
   app.add_option("--rollout", train.rollout, "Train under the model's own continuation of each window, its latents the real frames' plus noise of this standard deviation (0: the data's contexts)")
       ->capture_default_str()->check(cli::number_in(0, 10));
+  app.add_option("--content-balance", train.content_balance,
+                 "Draw a window of a content with n training windows in proportion to n^-B: 0 every window alike, 1 every content alike")
+      ->capture_default_str()->check(cli::number_in(0, 1));
   app.add_option("--threads", train.threads, "Threads")->capture_default_str()->check(CLI::Range(1, 64));
   app.add_option("--checkpoint", session.checkpoint, "Checkpoint file, written atomically");
   app.add_option("--checkpoint-every", session.checkpoint_every, "Steps between checkpoints")
@@ -57,6 +63,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(1, 10000000));
   app.add_option("--max-minutes", session.max_minutes, "Stop after this many minutes")
       ->check(cli::positive_number(1e6));
+  app.add_option("--divergence-margin", session.divergence_margin,
+                 "Stop with an error once the training loss has stayed this far above its best for 20 steps; 0: never")
+      ->capture_default_str()->check(cli::number_in(0, 1e30));
   app.add_option("--stop-after", session.stop_after,
                  "Stop after this many steps of this run (the schedule still spans --steps); resume later")
       ->check(CLI::Range(1, 10000000));

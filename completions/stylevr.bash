@@ -141,9 +141,11 @@ _stylevr_flow_train() {
     --final-learning-rate) return 0 ;;
     --continuity-weight) return 0 ;;
     --foot-contact-weight) return 0 ;;
+    --bone-length-weight) return 0 ;;
     --context-dropout) return 0 ;;
     --context-noise) return 0 ;;
     --rollout) return 0 ;;
+    --content-balance) return 0 ;;
     --threads) return 0 ;;
     --checkpoint) _stylevr_compgen file '' '' "$cur"; return 0 ;;
     --checkpoint-every) return 0 ;;
@@ -151,10 +153,11 @@ _stylevr_flow_train() {
     --log) return 0 ;;
     --evaluate-every) return 0 ;;
     --max-minutes) return 0 ;;
+    --divergence-margin) return 0 ;;
     --stop-after) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --no-gait-clock\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --foot-contact-weight\ --context-dropout\ --context-noise\ --rollout\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --stop-after -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --no-gait-clock\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --foot-contact-weight\ --bone-length-weight\ --context-dropout\ --context-noise\ --rollout\ --content-balance\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --divergence-margin\ --stop-after -- "$cur")
     return 0
   fi
   _stylevr_compgen file '' '' "$cur"

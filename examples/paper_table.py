@@ -50,12 +50,16 @@ def percent(value):
 
 def contexts(report):
     """How the model's training contexts were made, from the training record in its file,
-    whether its control has the gait clock and whether it was trained with the foot contact
-    loss."""
+    whether its control has the gait clock, and the weights of its foot contact and bone
+    length losses and its content balance when it was trained with them."""
     training = report["model"].get("training") or {}
     more = ", gait clock" if report["model"].get("config", {}).get("gait_clock") else ""
     if training.get("foot_contact_weight", 0) > 0:
         more += ", foot contact %g" % training["foot_contact_weight"]
+    if training.get("bone_length_weight", 0) > 0:
+        more += ", bone length %g" % training["bone_length_weight"]
+    if training.get("content_balance", 0) > 0:
+        more += ", content balance %g" % training["content_balance"]
     if training.get("rollout", 0) > 0:
         return "own rollouts, latent noise %g%s" % (training["rollout"], more)
     if "context_noise" in training:

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 #include <optional>
+#include <sstream>
 #include <ostream>
 
 #include "core/error.h"
@@ -99,6 +100,8 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
                            {"final_learning_rate", options.train.final_learning_rate},
                            {"continuity_weight", options.train.continuity_weight},
                            {"foot_contact_weight", options.train.foot_contact_weight},
+                           {"bone_length_weight", options.train.bone_length_weight},
+                           {"content_balance", options.train.content_balance},
                            {"context_dropout", options.train.context.dropout},
                            {"context_noise", options.train.context.noise},
                            {"rollout", options.train.rollout},
@@ -118,6 +121,8 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
     if (log) log << Json{{"step", 0}, {"test_nll", initial}, {"wall_seconds", seconds()}}.dump() << "\n";
   }
   int steps_this_run = 0;
+  DivergenceGuard guard(options.divergence_margin);
+  int checkpointed = resumed ? resumed->adam_step : -1;  // the step of the last checkpoint kept
   while (trainer.steps_done() < options.train.steps) {
     if (options.stop_after > 0 && steps_this_run >= options.stop_after) break;
     if (options.max_minutes > 0 && seconds() > options.max_minutes * 60) {
@@ -135,9 +140,9 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
       const double eta = (options.train.steps - step) * seconds() / steps_this_run;
       char line[256];
       std::snprintf(line, sizeof line,
-                    "flow-train: step %d/%d  nll %.3f  continuity %.4f  foot %.3f m/s  loss %.3f  lr %.2e  %.0f "
+                    "flow-train: step %d/%d  nll %.3f  continuity %.4f  foot %.3f m/s  bones %.3f  loss %.3f  lr %.2e  %.0f "
                     "frames/s  ETA %.0f s",
-                    step, options.train.steps, losses.nll, losses.continuity, losses.foot_contact, losses.loss,
+                    step, options.train.steps, losses.nll, losses.continuity, losses.foot_contact, losses.bone_length, losses.loss,
                     trainer.learning_rate(), rate, eta);
       progress << line;
       if (evaluate) progress << "  test nll " << test_nll;
@@ -147,6 +152,7 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
         if (evaluate) entry["test_nll"] = test_nll;
         entry["continuity"] = losses.continuity;
         entry["foot_contact"] = losses.foot_contact;
+        entry["bone_length"] = losses.bone_length;
         entry["loss"] = losses.loss;
         entry["learning_rate"] = trainer.learning_rate();
         entry["frames_per_second"] = rate;
@@ -154,7 +160,17 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
         log << entry.dump() << "\n" << std::flush;
       }
     }
-    if (!options.checkpoint.empty() && step % options.checkpoint_every == 0) checkpoint();
+    if (guard.update(losses.loss)) {
+      std::ostringstream why;
+      why << "training diverged at step " << step << ": its loss stayed more than " << options.divergence_margin
+          << " above its best (" << guard.best() << ") for " << guard.patience() << " steps";
+      if (checkpointed >= 0) why << "; the checkpoint of step " << checkpointed << " is kept";
+      throw InputError(why.str());
+    }
+    if (!options.checkpoint.empty() && step % options.checkpoint_every == 0 && !guard.above()) {
+      checkpoint();
+      checkpointed = step;
+    }
   }
   if (!options.checkpoint.empty()) checkpoint();
   record();

@@ -3,10 +3,13 @@
 //
 // Progress goes to `progress` (a line every log_every steps: step, loss terms, learning
 // rate, frames/s, ETA); the log file gets one JSON object a line:
-//   {"step", "train_nll", "test_nll" (when evaluated), "continuity", "loss",
+//   {"step", "train_nll", "test_nll" (when evaluated), "continuity", "foot_contact",
+//    "bone_length", "loss",
 //    "learning_rate", "frames_per_second", "wall_seconds"}
 // Checkpoints are written atomically every checkpoint_every steps; resuming from one gives
-// the same parameters as the run that was not interrupted.
+// the same parameters as the run that was not interrupted. A run that diverges
+// (DivergenceGuard) stops with an InputError; no checkpoint is written while its loss is above
+// the guard's margin, so the last one kept is from before the divergence.
 #pragma once
 
 #include <functional>
@@ -31,6 +34,7 @@ struct SessionOptions {
   int evaluate_windows = 128;      // test windows per evaluation (all at the end)
   double max_minutes = 0;          // > 0: stop early, with the model of the last step
   int stop_after = 0;              // > 0: stop after this many steps of this run
+  double divergence_margin = 1000;  // DivergenceGuard's margin (nats a frame); 0: no guard
 };
 
 // `write_file(path, bytes)` writes atomically. Returns the trained model.

@@ -27,6 +27,16 @@ Trainer::Trainer(Flow& flow, const Dataset& dataset, const TrainOptions& options
   train_windows_ = windows_of(dataset, false, flow.config().context_frames);
   test_windows_ = windows_of(dataset, true, flow.config().context_frames);
   if (train_windows_.empty()) throw InputError("the dataset has no training window longer than the context");
+  if (options.content_balance != 0.0f) window_weights_ = content_weights(dataset, train_windows_, options.content_balance);
+}
+
+std::vector<double> content_weights(const Dataset& dataset, const std::vector<int>& windows, double balance) {
+  auto content = [&](int w) { return size_t(dataset.clips[size_t(dataset.windows[size_t(w)].clip)].content); };
+  std::vector<int> per_content(dataset.content_names.size(), 0);
+  for (int w : windows) ++per_content[content(w)];
+  std::vector<double> weights;
+  for (int w : windows) weights.push_back(std::pow(double(per_content[content(w)]), -balance));
+  return weights;
 }
 
 std::vector<int> windows_of(const Dataset& dataset, bool test, int context_frames) {
@@ -73,6 +83,15 @@ ad::Var continuity_of(const Batch& batch, const ad::Var& generated) {
                     per_pair);
 }
 
+namespace {
+
+// A column of normalised values of one pose channel, in metres.
+ad::Var in_metres(const ad::Var& column, const Normalisation& n, int channel) {
+  return ad::add_scalar(ad::scale(column, n.std(channel)), n.mean(channel));
+}
+
+}  // namespace
+
 ad::Var foot_contact_loss(const FlowConfig& config, const Batch& batch, const Normalisation& n,
                           const ad::Var& sampled, double fps) {
   const Eigen::Index rows = batch.x.rows();
@@ -92,8 +111,7 @@ ad::Var foot_contact_loss(const FlowConfig& config, const Batch& batch, const No
   auto constant = [](const Eigen::VectorXf& v) { return ad::constant(ad::Matrix(v)); };
   // A channel of x' in metres, for the first (offset 0) or second (1) frame of every pair.
   auto metres = [&](int channel, Eigen::Index offset) {
-    return ad::add_scalar(ad::scale(ad::slice_rows(ad::slice_cols(sampled, channel, 1), offset, pairs), n.std(channel)),
-                          n.mean(channel));
+    return in_metres(ad::slice_rows(ad::slice_cols(sampled, channel, 1), offset, pairs), n, channel);
   };
   ad::Var total;
   float count = 0;
@@ -119,6 +137,35 @@ ad::Var foot_contact_loss(const FlowConfig& config, const Batch& batch, const No
   }
   if (!total.defined()) return {};
   return ad::scale(total, static_cast<float>(fps) / count);
+}
+
+ad::Var bone_length_loss(const Batch& batch, const Normalisation& n, const ad::Var& sampled) {
+  const float frames = batch.weight.sum();
+  if (!(frames > 0) || batch.x.cols() != skeleton21::kPoseSize) return {};
+  const Eigen::Index rows = batch.x.rows();
+  // A joint's coordinate in metres: of x' (a Var) and of the data (a constant column).
+  auto metres = [&](int channel) { return in_metres(ad::slice_cols(sampled, channel, 1), n, channel); };
+  auto real_metres = [&](int channel) -> Eigen::VectorXf {
+    return (batch.x.col(channel).array() * n.std(channel) + n.mean(channel)).matrix();
+  };
+  ad::Var total;
+  for (int j = 1; j < skeleton21::kNumJoints; ++j) {
+    const int parent = skeleton21::kParents[j];
+    ad::Var squared;
+    Eigen::VectorXf real_squared = Eigen::VectorXf::Zero(rows);
+    for (int axis = 0; axis < 3; ++axis) {
+      const ad::Var d = ad::sub(metres(3 * j + axis), metres(3 * parent + axis));
+      squared = squared.defined() ? ad::add(squared, ad::square(d)) : ad::square(d);
+      real_squared += (real_metres(3 * j + axis) - real_metres(3 * parent + axis)).cwiseAbs2();
+    }
+    // sqrt(|bone|^2 + eps^2), eps 0.1 mm: smooth where a bone has no length.
+    const ad::Var length = ad::exp(ad::scale(ad::log(ad::add_scalar(squared, 1e-8f)), 0.5f));
+    const Eigen::VectorXf real = (real_squared.array() + 1e-8f).sqrt().matrix();
+    const ad::Var relative = ad::abs(ad::div(ad::sub(length, ad::constant(ad::Matrix(real))), ad::constant(ad::Matrix(real))));
+    const ad::Var bone = ad::matmul(ad::constant(ad::Matrix(batch.weight.transpose())), relative);
+    total = total.defined() ? ad::add(total, bone) : bone;
+  }
+  return ad::scale(total, 1.0f / (frames * (skeleton21::kNumJoints - 1)));
 }
 
 void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, float noise,
@@ -165,15 +212,27 @@ void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, f
   batch.input.condition = ad::constant(std::move(condition));
 }
 
+bool DivergenceGuard::update(double loss) {
+  if (!(margin_ > 0)) return false;
+  best_ = std::min(best_, loss);
+  above_ = loss > best_ + margin_ ? above_ + 1 : 0;
+  return above_ >= patience_;
+}
+
 float Trainer::learning_rate() const {
   const float progress = options_.steps > 1 ? std::min(1.0f, static_cast<float>(step_) / (options_.steps - 1)) : 1.0f;
   return options_.learning_rate + progress * (options_.final_learning_rate - options_.learning_rate);
 }
 
 std::vector<int> Trainer::next_windows() {
-  std::uniform_int_distribution<size_t> pick(0, train_windows_.size() - 1);
   std::vector<int> windows(static_cast<size_t>(options_.batch_size));
-  for (int& w : windows) w = train_windows_[pick(sampler_)];
+  if (window_weights_.empty()) {
+    std::uniform_int_distribution<size_t> pick(0, train_windows_.size() - 1);
+    for (int& w : windows) w = train_windows_[pick(sampler_)];
+  } else {
+    std::discrete_distribution<size_t> pick(window_weights_.begin(), window_weights_.end());
+    for (int& w : windows) w = train_windows_[pick(sampler_)];
+  }
   return windows;
 }
 
@@ -208,7 +267,7 @@ StepLosses Trainer::losses(const Batch& batch, std::uint64_t noise_seed, ad::Gra
   ad::Var loss = nll;
   StepLosses out;
   out.nll = nll.value()(0, 0);
-  if (options_.continuity_weight > 0 || options_.foot_contact_weight > 0) {
+  if (options_.continuity_weight > 0 || options_.foot_contact_weight > 0 || options_.bone_length_weight > 0) {
     const ad::Var sampled = sampled_poses(flow_, batch, noise_seed);
     if (const ad::Var continuity = continuity_of(batch, sampled); continuity.defined()) {
       out.continuity = continuity.value()(0, 0);
@@ -219,6 +278,11 @@ StepLosses Trainer::losses(const Batch& batch, std::uint64_t noise_seed, ad::Gra
           foot.defined()) {
         out.foot_contact = foot.value()(0, 0);
         loss = ad::add(loss, ad::scale(foot, options_.foot_contact_weight));
+      }
+    if (options_.bone_length_weight > 0)
+      if (const ad::Var bones = bone_length_loss(batch, normalisation_, sampled); bones.defined()) {
+        out.bone_length = bones.value()(0, 0);
+        loss = ad::add(loss, ad::scale(bones, options_.bone_length_weight));
       }
   }
   out.loss = loss.value()(0, 0);
@@ -276,6 +340,7 @@ StepLosses Trainer::step() {
     total.nll += shares[t] * results[t].nll;
     total.continuity += shares[t] * results[t].continuity;
     total.foot_contact += shares[t] * results[t].foot_contact;
+    total.bone_length += shares[t] * results[t].bone_length;
     total.loss += shares[t] * results[t].loss;
     gradients[t].add_to_parameter_grads();
   }

@@ -6,9 +6,11 @@
 // and consecutive pairs of real frames, where x' = f(z') with z' drawn from the frame's style
 // component under the same teacher-forced context: averaging (not the paper's sum over 63
 // channels) keeps the two terms of the same order, which the training log shows.
-// With foot_contact_weight, a third term (not in the paper): foot_contact_loss of the same x'.
+// With foot_contact_weight and bone_length_weight, two more terms (not in the paper):
+// foot_contact_loss and bone_length_loss of the same x'.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -32,6 +34,9 @@ struct TrainOptions {
   // Weight of the foot contact loss (below) per m/s of sliding of sampled feet where the
   // data's stand. 0: off (the paper's loss).
   float foot_contact_weight = 15.0f;
+  // Weight of the bone length loss (below): the mean relative deviation of sampled bones
+  // from the data's. 0: off (the paper's loss).
+  float bone_length_weight = 0.0f;
   // In the linear step's fit, and in the steps when rollout (below) is 0. Without noise the
   // autoregression of the fitted model diverges from its own poses within a second of
   // generation; with it alone the model learns to damp its context, and generated legs
@@ -42,6 +47,10 @@ struct TrainOptions {
   // Gaussian noise of this standard deviation, and the model learns the real frames under
   // those contexts: it meets its own drift in training and learns to steer it back.
   float rollout = 0.5f;
+  // Draw a training window of a content that has n training windows with probability
+  // proportional to n^-content_balance: 0 draws every window alike (Xia's walks are 67% of
+  // them, its runs 9%), 1 every content alike.
+  float content_balance = 0.0f;
   int threads = 2;
   std::uint64_t seed = 1;
 };
@@ -50,12 +59,18 @@ struct StepLosses {
   double nll = 0;         // per frame
   double continuity = 0;  // L_con
   double foot_contact = 0;  // m/s
-  double loss = 0;        // nll + weights * (continuity, foot contact)
+  double bone_length = 0;   // relative
+  double loss = 0;        // nll + weights * (continuity, foot contact, bone length)
 };
 
 // The windows of the dataset's test (or training) clips that model at least one frame (longer
 // than the context): what a Trainer evaluates (or trains) on.
 std::vector<int> windows_of(const Dataset& dataset, bool test, int context_frames);
+
+// The weight of each of these windows of the dataset (indices into Dataset::windows) when
+// windows are drawn by content balance (TrainOptions::content_balance): n^-balance, n the
+// number of these windows of its content.
+std::vector<double> content_weights(const Dataset& dataset, const std::vector<int>& windows, double balance);
 
 // Mean NLL per modelled frame over the given windows, each cut or padded to window_length,
 // without gradients: the test NLL of the training log.
@@ -84,12 +99,42 @@ ad::Var continuity_of(const Batch& batch, const ad::Var& sampled);
 ad::Var foot_contact_loss(const FlowConfig& config, const Batch& batch, const Normalisation& normalisation,
                           const ad::Var& sampled, double fps);
 
+// The bone length loss of sampled poses x' (rows x pose size, normalised, the 21 joints of
+// skeleton21): for each of the 20 bones and each real frame, |length in x' - length in the
+// data| / length in the data, in metres (a length under 0.1 mm is smoothed, so that the
+// gradient is defined), averaged over bones and real frames. The flow models joint
+// positions, not bones: the loss asks sampled poses to keep the skeleton. 1 x 1; undefined
+// when the batch has no real frame.
+ad::Var bone_length_loss(const Batch& batch, const Normalisation& normalisation, const ad::Var& sampled);
+
 // The batch's contexts replaced by the model's own continuation of each window (see
 // TrainOptions::rollout): latents of the real frames plus noise of standard deviation
 // `noise`, drawn with a generator seeded by noise_seed. The batch's rows are whole windows
 // from their first modelled frame (make_batch), its context clean.
 void roll_out_contexts(const Flow& flow, const Normalisation& normalisation, Batch& batch, float noise,
                        std::uint64_t noise_seed);
+
+// Tells a diverging run from a noisy one: it has diverged once its training loss has stayed
+// more than `margin` above the lowest loss seen so far for `patience` consecutive steps.
+// Healthy runs of the default recipe come at most 84 above their best (the default model's
+// and the ablations' logs), nearly all of it in the first 200 steps; the two runs of this
+// recipe that diverged (the Gaussian latents) went 10^5 above theirs within 40 steps.
+class DivergenceGuard {
+ public:
+  explicit DivergenceGuard(double margin, int patience = 20) : margin_(margin), patience_(patience) {}
+  // Records a step's loss (a margin of 0 or less never calls it diverged). True once diverged.
+  bool update(double loss);
+  // Whether the last loss recorded was more than the margin above the best.
+  bool above() const { return above_ > 0; }
+  double best() const { return best_; }
+  int patience() const { return patience_; }
+
+ private:
+  double margin_;
+  int patience_;
+  double best_ = INFINITY;
+  int above_ = 0;  // consecutive steps above best + margin
+};
 
 class Trainer {
  public:
@@ -120,6 +165,7 @@ class Trainer {
   TrainOptions options_;
   Normalisation normalisation_;
   std::vector<int> train_windows_, test_windows_;
+  std::vector<double> window_weights_;  // of train_windows_, by content_balance; empty: uniform
   ad::Adam optimizer_;
   std::mt19937_64 sampler_;
   int step_ = 0;

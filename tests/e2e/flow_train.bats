@@ -88,6 +88,22 @@ print("ok")' model.npz
   assert_no_output_file . out.npz
 }
 
+@test "a run that diverges stops: exit 1, one line, no model file, the checkpoint from before it kept" {
+  need_numpy
+  # At 20 times the default learning rate the tiny model's loss jumps from -377 to 800 and
+  # stays there.
+  fast=(--steps 60 --learning-rate 0.01 --final-learning-rate 0.01)
+  run --separate-stderr train "$DATASET" -q "${fast[@]}" --checkpoint run.ckpt --checkpoint-every 1 -o out.npz
+  assert_failure 1
+  assert_error_line "" "training diverged at step 21" "more than 1000 above its best" "the checkpoint of step 1 is kept"
+  assert_no_output_file . out.npz
+  run -0 py 'print(json.loads(str(np.load(sys.argv[1])["training"]))["steps"])' run.ckpt
+  assert_output 1
+  # Without the guard the run goes on to its last step.
+  run -0 train "$DATASET" -q "${fast[@]}" --divergence-margin 0 -o out.npz
+  [[ -s out.npz ]]
+}
+
 @test "usage errors: exit 2, one line" {
   run --separate-stderr train "$DATASET" --steps 0 -o out.npz
   assert_failure 2
@@ -98,6 +114,12 @@ print("ok")' model.npz
   run --separate-stderr train "$DATASET" --learning-rate -1 -o out.npz
   assert_failure 2
   assert_usage_line "--learning-rate" "out of range"
+  run --separate-stderr train "$DATASET" --content-balance 2 -o out.npz
+  assert_failure 2
+  assert_usage_line "--content-balance" "out of range"
+  run --separate-stderr train "$DATASET" --bone-length-weight -1 -o out.npz
+  assert_failure 2
+  assert_usage_line "--bone-length-weight" "out of range"
   run --separate-stderr "$SVR_BIN/flow-train" --preset tiny "$DATASET" --window 10 --steps 1 -o out.npz
   assert_failure 2
   assert_usage_line "leaves no frame after the 10 context frames"

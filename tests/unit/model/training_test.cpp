@@ -69,6 +69,53 @@ TEST(FootContact, AStandingFootDoesNotSlideWhileTheRootWalksAndTurns) {
   EXPECT_FALSE(foot_contact_loss(config, free, normalisation_of(none), ad::constant(free.x), 30.0).defined());
 }
 
+TEST(BoneLength, MeasuresTheRelativeDeviationOfSampledBonesFromTheData) {
+  Fixture f;
+  const Batch batch = f.batch();
+  const Normalisation n = normalisation_of(f.dataset);
+  EXPECT_NEAR(bone_length_loss(batch, n, ad::constant(batch.x)).value()(0, 0), 0.0, 1e-5);
+  // Every joint 10% farther from the root, so every bone 10% longer; then 10% shorter.
+  for (const double factor : {1.1, 0.9}) {
+    ad::Matrix scaled = batch.x;
+    for (Eigen::Index c = 0; c < scaled.cols(); ++c)
+      scaled.col(c) = (((batch.x.col(c).array() * n.std(c) + n.mean(c)) * factor - n.mean(c)) / n.std(c)).matrix();
+    EXPECT_NEAR(bone_length_loss(batch, n, ad::constant(scaled)).value()(0, 0), 0.1, 1e-4) << factor;
+  }
+}
+
+TEST(ContentWeights, BalanceOneDrawsEveryContentAlikeAndZeroEveryWindow) {
+  Dataset d;
+  d.content_names = {"walk", "run", "jump"};
+  for (int content : {0, 0, 0, 1, 2}) {
+    d.clips.push_back(DatasetClip{.content = content});
+    d.windows.push_back(DatasetWindow{.clip = static_cast<int>(d.clips.size()) - 1});
+  }
+  const std::vector<int> all = {0, 1, 2, 3, 4};
+  const std::vector<double> balanced = content_weights(d, all, 1.0);
+  EXPECT_NEAR(balanced[0] + balanced[1] + balanced[2], 1.0, 1e-12);
+  EXPECT_NEAR(balanced[3], 1.0, 1e-12);
+  EXPECT_NEAR(balanced[4], 1.0, 1e-12);
+  const std::vector<double> half = content_weights(d, all, 0.5);
+  EXPECT_NEAR(half[0], 1.0 / std::sqrt(3.0), 1e-12);  // walks drawn sqrt(3) times as often as a run
+  for (double w : content_weights(d, all, 0.0)) EXPECT_EQ(w, 1.0);
+  // Counted over the windows given, not the whole dataset.
+  EXPECT_EQ(content_weights(d, {0, 3}, 1.0), (std::vector<double>{1.0, 1.0}));
+}
+
+TEST(DivergenceGuard, StopsARunThatStaysFarAboveItsBestNotANoisyOne) {
+  DivergenceGuard guard(1000, 20);
+  for (int i = 0; i < 100; ++i) EXPECT_FALSE(guard.update(-100 + 80 * ((i * 7) % 3)));  // noise up to 160
+  EXPECT_EQ(guard.best(), -100);
+  for (int i = 0; i < 19; ++i) EXPECT_FALSE(guard.update(1e5));
+  EXPECT_TRUE(guard.above());
+  EXPECT_FALSE(guard.update(-120));  // back under: the count starts again
+  EXPECT_FALSE(guard.above());
+  for (int i = 0; i < 19; ++i) EXPECT_FALSE(guard.update(1e6));
+  EXPECT_TRUE(guard.update(1e6));
+  DivergenceGuard off(0);
+  for (int i = 0; i < 100; ++i) EXPECT_FALSE(off.update(i * 1e6));
+}
+
 TEST(RollOut, WithoutNoiseTheModelsOwnContextsAreTheData) {
   Fixture f;
   const Batch clean = f.batch();
