@@ -48,7 +48,7 @@ struct TrainOptions {
   // those contexts: it meets its own drift in training and learns to steer it back.
   float rollout = 0.5f;
   // Draw a training window of a content that has n training windows with probability
-  // proportional to n^-content_balance: 0 draws every window alike (Xia's walks are 67% of
+  // proportional to n^-content_balance: 0 draws every window alike (Xia's walks are 68% of
   // them, its runs 9%), 1 every content alike.
   float content_balance = 0.0f;
   int threads = 2;
