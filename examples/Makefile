@@ -52,21 +52,23 @@ speeds: | $(OUT)
 	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
 	$(BIN)/velocity-design --build-dictionary $(OUT)/xia-dataset.npz -o models/default.speeds.json
 
-# The paper's latent and actnorm ablations, with the default model's budget.
+# The paper's latent and actnorm ablations, with the default model's budget. An ablation
+# that diverges stops with exit status 1 (flow-train(1), --divergence-margin): its log is
+# kept for the paper table, and the next one still runs ("-").
 ablations: | $(OUT)
 	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
-	$(TRAIN) --latent gaussian-mixture --checkpoint $(OUT)/gmm.ckpt.npz \
+	-$(TRAIN) --latent gaussian-mixture --checkpoint $(OUT)/gmm.ckpt.npz \
 	  --log $(OUT)/gaussian-mixture.log.jsonl -o $(OUT)/gaussian-mixture.npz
-	$(TRAIN) --single-actnorm --checkpoint $(OUT)/single-actnorm.ckpt.npz \
+	-$(TRAIN) --single-actnorm --checkpoint $(OUT)/single-actnorm.ckpt.npz \
 	  --log $(OUT)/single-actnorm.log.jsonl -o $(OUT)/single-actnorm.npz
 
 # The other two ablations of the issue: the single-Gaussian latent (MoGlow-like) and global
 # attention, with the same budget.
 ablations-more: | $(OUT)
 	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
-	$(TRAIN) --latent gaussian --checkpoint $(OUT)/gaussian.ckpt.npz \
+	-$(TRAIN) --latent gaussian --checkpoint $(OUT)/gaussian.ckpt.npz \
 	  --log $(OUT)/gaussian.log.jsonl -o $(OUT)/gaussian.npz
-	$(TRAIN) --global-attention --checkpoint $(OUT)/global-attention.ckpt.npz \
+	-$(TRAIN) --global-attention --checkpoint $(OUT)/global-attention.ckpt.npz \
 	  --log $(OUT)/global-attention.log.jsonl -o $(OUT)/global-attention.npz
 
 # The evaluation (motion-eval(1)). EVAL_CLIPS is the folder of BVH clips whose dataset file

@@ -161,6 +161,10 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
       }
     }
     if (guard.update(losses.loss)) {
+      if (log)
+        log << Json{{"step", step}, {"train_nll", losses.nll}, {"loss", losses.loss}, {"diverged", true},
+                    {"wall_seconds", earlier_seconds + seconds()}}.dump()
+            << "\n" << std::flush;
       std::ostringstream why;
       why << "training diverged at step " << step << ": its loss stayed more than " << options.divergence_margin
           << " above its best (" << guard.best() << ") for " << guard.patience() << " steps";

@@ -8,7 +8,8 @@
 //    "learning_rate", "frames_per_second", "wall_seconds"}
 // Checkpoints are written atomically every checkpoint_every steps; resuming from one gives
 // the same parameters as the run that was not interrupted. A run that diverges
-// (DivergenceGuard) stops with an InputError; no checkpoint is written while its loss is above
+// (DivergenceGuard) stops with an InputError, its log ending with {"step", "train_nll",
+// "loss", "diverged": true, "wall_seconds"}; no checkpoint is written while its loss is above
 // the guard's margin, so the last one kept is from before the divergence.
 #pragma once
 

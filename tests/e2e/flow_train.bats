@@ -93,10 +93,13 @@ print("ok")' model.npz
   # At 20 times the default learning rate the tiny model's loss jumps from -377 to 800 and
   # stays there.
   fast=(--steps 60 --learning-rate 0.01 --final-learning-rate 0.01)
-  run --separate-stderr train "$DATASET" -q "${fast[@]}" --checkpoint run.ckpt --checkpoint-every 1 -o out.npz
+  run --separate-stderr train "$DATASET" -q "${fast[@]}" --checkpoint run.ckpt --checkpoint-every 1 \
+    --log run.jsonl -o out.npz
   assert_failure 1
   assert_error_line "" "training diverged at step 21" "more than 1000 above its best" "the checkpoint of step 1 is kept"
   assert_no_output_file . out.npz
+  run -0 jq -s 'last | .diverged == true and .step == 21 and .loss > 0' run.jsonl
+  assert_output true
   run -0 py 'print(json.loads(str(np.load(sys.argv[1])["training"]))["steps"])' run.ckpt
   assert_output 1
   # Without the guard the run goes on to its last step.

@@ -24,6 +24,11 @@ setup() {
   "$SVR_BIN/flow-train" -q --preset tiny --window 16 --batch-size 8 --steps 20 --seed 1 --context-noise 1 \
     --rollout 0 --evaluate-every 10 --latent gaussian-mixture dataset.npz --log ablations/gaussian-mixture.log.jsonl \
     -o ablations/gaussian-mixture.npz
+  # An ablation that diverges (at 20 times the learning rate): flow-train stops it, and the
+  # table reports its log.
+  run -1 "$SVR_BIN/flow-train" -q --preset tiny --window 16 --batch-size 8 --steps 60 --seed 1 --context-noise 1 \
+    --single-actnorm --learning-rate 0.01 --final-learning-rate 0.01 --evaluate-every 10 dataset.npz \
+    --log ablations/single-actnorm.log.jsonl -o ablations/single-actnorm.npz
   vars=(BIN="$SVR_BIN" OUT="$T/out" PAPER="$T/paper" EVAL_CLIPS="$SYN" FLOWSMM="$T/models/tiny.npz"
         CLASSIFIERS="$T/classifiers.npz" ABLATIONS="$T/ablations" EVAL_IMPORT="--test-fraction 0.3" LEAVE_OUT=)
   run -0 make -s -C "$ROOT/examples" classifiers "${vars[@]}"
@@ -33,6 +38,8 @@ setup() {
   [[ $table == *"| FlowSMM (default model) | 20 | own rollouts, latent noise 0.5, gait clock, foot contact 15 |"* ]] ||
     fail "no FlowSMM row: $table"
   [[ $table == *"| Gaussian-mixture latent | 20 | data's, noise up to 1, gait clock, foot contact 15 |"* ]] || fail "no ablation row: $table"
+  [[ $table == *"single actnorm (no model file; its log stops at step 21, diverged: flow-train stopped it"* ]] ||
+    fail "no diverged ablation: $table"
   [[ $table == *"| real data (reference) |"* ]] || fail "no real-data row: $table"
   [[ $table == *"| real data | real test clips |"* ]] || fail "no real motion row: $table"
   [[ $table == *"Made by \`make -C examples paper-table\` on "*" cores, "*" UTC"* ]] || fail "no machine or date: $table"
