@@ -6,8 +6,8 @@
 #include <fstream>
 #include <iterator>
 #include <optional>
-#include <sstream>
 #include <ostream>
+#include <sstream>
 
 #include "core/error.h"
 #include "model/generation.h"
@@ -140,10 +140,10 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
       const double eta = (options.train.steps - step) * seconds() / steps_this_run;
       char line[256];
       std::snprintf(line, sizeof line,
-                    "flow-train: step %d/%d  nll %.3f  continuity %.4f  foot %.3f m/s  bones %.3f  loss %.3f  lr %.2e  %.0f "
-                    "frames/s  ETA %.0f s",
-                    step, options.train.steps, losses.nll, losses.continuity, losses.foot_contact, losses.bone_length, losses.loss,
-                    trainer.learning_rate(), rate, eta);
+                    "flow-train: step %d/%d  nll %.3f  continuity %.4f  foot %.3f m/s  bones %.3f  loss %.3f  "
+                    "lr %.2e  %.0f frames/s  ETA %.0f s",
+                    step, options.train.steps, losses.nll, losses.continuity, losses.foot_contact,
+                    losses.bone_length, losses.loss, trainer.learning_rate(), rate, eta);
       progress << line;
       if (evaluate) progress << "  test nll " << test_nll;
       progress << "\n" << std::flush;

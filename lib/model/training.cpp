@@ -27,7 +27,8 @@ Trainer::Trainer(Flow& flow, const Dataset& dataset, const TrainOptions& options
   train_windows_ = windows_of(dataset, false, flow.config().context_frames);
   test_windows_ = windows_of(dataset, true, flow.config().context_frames);
   if (train_windows_.empty()) throw InputError("the dataset has no training window longer than the context");
-  if (options.content_balance != 0.0f) window_weights_ = content_weights(dataset, train_windows_, options.content_balance);
+  if (options.content_balance != 0.0f)
+    window_weights_ = content_weights(dataset, train_windows_, options.content_balance);
 }
 
 std::vector<double> content_weights(const Dataset& dataset, const std::vector<int>& windows, double balance) {
@@ -161,7 +162,8 @@ ad::Var bone_length_loss(const Batch& batch, const Normalisation& n, const ad::V
     // sqrt(|bone|^2 + eps^2), eps 0.1 mm: smooth where a bone has no length.
     const ad::Var length = ad::exp(ad::scale(ad::log(ad::add_scalar(squared, 1e-8f)), 0.5f));
     const Eigen::VectorXf real = (real_squared.array() + 1e-8f).sqrt().matrix();
-    const ad::Var relative = ad::abs(ad::div(ad::sub(length, ad::constant(ad::Matrix(real))), ad::constant(ad::Matrix(real))));
+    const ad::Var real_length = ad::constant(ad::Matrix(real));
+    const ad::Var relative = ad::abs(ad::div(ad::sub(length, real_length), real_length));
     const ad::Var bone = ad::matmul(ad::constant(ad::Matrix(batch.weight.transpose())), relative);
     total = total.defined() ? ad::add(total, bone) : bone;
   }

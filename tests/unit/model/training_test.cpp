@@ -87,8 +87,12 @@ TEST(ContentWeights, BalanceOneDrawsEveryContentAlikeAndZeroEveryWindow) {
   Dataset d;
   d.content_names = {"walk", "run", "jump"};
   for (int content : {0, 0, 0, 1, 2}) {
-    d.clips.push_back(DatasetClip{.content = content});
-    d.windows.push_back(DatasetWindow{.clip = static_cast<int>(d.clips.size()) - 1});
+    DatasetClip clip;
+    clip.content = content;
+    d.clips.push_back(clip);
+    DatasetWindow window;
+    window.clip = static_cast<int>(d.clips.size()) - 1;
+    d.windows.push_back(window);
   }
   const std::vector<int> all = {0, 1, 2, 3, 4};
   const std::vector<double> balanced = content_weights(d, all, 1.0);
