@@ -27,8 +27,10 @@ Trainer::Trainer(Flow& flow, const Dataset& dataset, const TrainOptions& options
   train_windows_ = windows_of(dataset, false, flow.config().context_frames);
   test_windows_ = windows_of(dataset, true, flow.config().context_frames);
   if (train_windows_.empty()) throw InputError("the dataset has no training window longer than the context");
-  if (options.content_balance != 0.0f)
-    window_weights_ = content_weights(dataset, train_windows_, options.content_balance);
+  if (options.content_balance != 0.0f) {
+    const std::vector<double> weights = content_weights(dataset, train_windows_, options.content_balance);
+    weighted_pick_.emplace(weights.begin(), weights.end());
+  }
 }
 
 std::vector<double> content_weights(const Dataset& dataset, const std::vector<int>& windows, double balance) {
@@ -227,14 +229,9 @@ float Trainer::learning_rate() const {
 }
 
 std::vector<int> Trainer::next_windows() {
+  std::uniform_int_distribution<size_t> uniform(0, train_windows_.size() - 1);
   std::vector<int> windows(static_cast<size_t>(options_.batch_size));
-  if (window_weights_.empty()) {
-    std::uniform_int_distribution<size_t> pick(0, train_windows_.size() - 1);
-    for (int& w : windows) w = train_windows_[pick(sampler_)];
-  } else {
-    std::discrete_distribution<size_t> pick(window_weights_.begin(), window_weights_.end());
-    for (int& w : windows) w = train_windows_[pick(sampler_)];
-  }
+  for (int& w : windows) w = train_windows_[weighted_pick_ ? (*weighted_pick_)(sampler_) : uniform(sampler_)];
   return windows;
 }
 

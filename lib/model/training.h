@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -165,7 +166,8 @@ class Trainer {
   TrainOptions options_;
   Normalisation normalisation_;
   std::vector<int> train_windows_, test_windows_;
-  std::vector<double> window_weights_;  // of train_windows_, by content_balance; empty: uniform
+  // Draws an index into train_windows_ by content_balance; none: every window alike.
+  std::optional<std::discrete_distribution<size_t>> weighted_pick_;
   ad::Adam optimizer_;
   std::mt19937_64 sampler_;
   int step_ = 0;
