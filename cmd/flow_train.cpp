@@ -69,6 +69,12 @@ int main(int argc, char** argv) {
   app.add_option("--stop-after", session.stop_after,
                  "Stop after this many steps of this run (the schedule still spans --steps); resume later")
       ->check(CLI::Range(1, 10000000));
+  std::string remeasure;
+  app.add_option("--remeasure", remeasure,
+                 "Do not train: write MODEL again with its gait cadence and latent process measured on the "
+                 "dataset by this release")
+      ->type_name("MODEL")
+      ->excludes(app.get_option("--resume"));
 
   return tool.run(argc, argv, [&] {
     cli::refuse_binary_terminal(tool.options.output);
@@ -84,6 +90,13 @@ int main(int argc, char** argv) {
     train.seed = tool.options.seed;
     const std::string where = tool.options.input == "-" ? "stdin" : tool.options.input;
     const Dataset dataset = dataset_file::decode(cli::read_input(tool.options.input), where);
+    if (!remeasure.empty()) {
+      LoadedModel model = model_file::decode(cli::read_input(remeasure), remeasure);
+      remeasure_model(model, dataset, remeasure);
+      tool.log("measured the gait cadence and the latent process of " + remeasure + " on " + where);
+      cli::write_output(tool.options.output, model_file::encode(model.info, *model.flow), true);
+      return;
+    }
     std::ostream null_stream(nullptr);
     const LoadedModel model = train_model(dataset, where, session, tool.options.quiet ? null_stream : std::cerr,
                                           [](const std::string& path, const std::string& bytes) {

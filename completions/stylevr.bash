@@ -155,9 +155,10 @@ _stylevr_flow_train() {
     --max-minutes) return 0 ;;
     --divergence-margin) return 0 ;;
     --stop-after) return 0 ;;
+    --remeasure) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --no-gait-clock\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --foot-contact-weight\ --bone-length-weight\ --context-dropout\ --context-noise\ --rollout\ --content-balance\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --divergence-margin\ --stop-after -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --global-attention\ --no-linear-step\ --no-gait-clock\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --foot-contact-weight\ --bone-length-weight\ --context-dropout\ --context-noise\ --rollout\ --content-balance\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --divergence-margin\ --stop-after\ --remeasure -- "$cur")
     return 0
   fi
   _stylevr_compgen file '' '' "$cur"

@@ -92,6 +92,7 @@ complete -c flow-train -l evaluate-every -x -d 'Steps between test NLL evaluatio
 complete -c flow-train -l max-minutes -x -d 'Stop after this many minutes'
 complete -c flow-train -l divergence-margin -x -d 'Stop with an error once the training loss has stayed this far above its best for 20 steps'
 complete -c flow-train -l stop-after -x -d 'Stop after this many steps of this run (the schedule still spans --steps)'
+complete -c flow-train -l remeasure -x -d 'Do not train: write MODEL again with its gait cadence and latent process measured on the dataset by this release'
 
 complete -c flow-transfer -s h -l help -d 'Print this help message and exit'
 complete -c flow-transfer -l version -d 'Display program version information and exit'

@@ -11,7 +11,7 @@ OUT  ?= out
 
 XIA := $(DATA)/mocap_xia
 
-.PHONY: demo default-model speeds ablations ablations-more classifiers paper-table clean
+.PHONY: demo default-model remeasure speeds ablations ablations-more classifiers paper-table clean
 demo: | $(OUT)
 ifneq ($(wildcard $(XIA)/proud_01_000.bvh),)
 	$(BIN)/bvh-import $(XIA)/proud_01_000.bvh -o $(OUT)/proud_walk.json
@@ -44,6 +44,13 @@ default-model: | $(OUT)
 	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
 	$(TRAIN) --checkpoint $(OUT)/default.ckpt.npz $(if $(RESUME),--resume $(OUT)/default.ckpt.npz) \
 	  --log models/default.log.jsonl -o models/default.npz
+
+# The default model's gait cadence and latent process, measured again on the official Xia
+# training split by this release's flow-train (--remeasure), without training: training
+# does not depend on them, so this is the model `make default-model` would write now.
+remeasure: | $(OUT)
+	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
+	$(BIN)/flow-train -q $(OUT)/xia-dataset.npz --remeasure models/default.npz -o models/default.npz
 
 # The default speed dictionary of velocity-design, committed in models/: speeds, speed
 # changes and turning bounds per style of walk and run, measured from the official Xia

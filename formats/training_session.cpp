@@ -69,7 +69,7 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
     model.info.content_names = dataset.content_names;
     model.info.normalisation = normalisation_of(dataset);
     if (model.flow->config().gait_clock)
-      model.info.cadence = measure_cadence(dataset, dataset_gait_clock(data));
+      model.info.cadence = measure_cadence(data);
   }
   Trainer trainer(*model.flow, dataset, options.train);
   if (resumed) {
@@ -187,6 +187,15 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
            << " at two\n";
   model.trainer_state.reset();
   return model;
+}
+
+void remeasure_model(LoadedModel& model, const Dataset& data, const std::string& where) {
+  if (model.trainer_state) throw InputError("is a checkpoint; --remeasure takes a model file", where);
+  if (model.info.style_names != data.style_names || model.info.content_names != data.content_names)
+    throw InputError("was trained on other labels than this dataset's", where);
+  const Dataset dataset = control_dataset(data, model.flow->config());
+  if (model.flow->config().gait_clock) model.info.cadence = measure_cadence(data);
+  model.info.latent_process = measure_latent_process(*model.flow, model.info.normalisation, dataset);
 }
 
 }  // namespace svr

@@ -42,4 +42,11 @@ struct SessionOptions {
 LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name, const SessionOptions& options,
                       std::ostream& progress, const std::function<void(const std::string&, const std::string&)>& write_file);
 
+// The parts of a trained model that flow-train measures on its dataset rather than learns,
+// measured again by this release's code (flow-train --remeasure): the gait cadence of a
+// gait clock model and the latent process. The flow is kept as it is; training does not
+// depend on either, so the model is the one this release would train. InputError when the
+// dataset's labels are not the model's, or the model is a checkpoint.
+void remeasure_model(LoadedModel& model, const Dataset& data, const std::string& where);
+
 }  // namespace svr

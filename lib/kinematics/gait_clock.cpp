@@ -98,22 +98,36 @@ Poses dataset_gait_clock(const Dataset& dataset, const GaitClockOptions& options
   return clock;
 }
 
-GaitCadence measure_cadence(const Dataset& dataset, const Poses& clock, int min_pairs) {
+GaitCadence measure_cadence(const Dataset& dataset, const GaitClockOptions& options, int min_frames) {
   const Eigen::Index styles = Eigen::Index(dataset.style_names.size()), contents = Eigen::Index(dataset.content_names.size());
+  const double max_gap = options.max_step_seconds * dataset.fps, min_gap = kMinStepSeconds * dataset.fps;
   std::map<std::pair<int, int>, std::vector<double>> rates, speeds;
   for (const DatasetClip& clip : dataset.clips) {
     if (clip.test) continue;
-    double advance = 0, speed = 0;
-    int pairs = 0;
-    for (int t = clip.first_frame + 1; t < clip.first_frame + clip.num_frames; ++t) {
-      if (!clock_runs(clock.row(t)) || !clock_runs(clock.row(t - 1))) continue;
-      advance += std::remainder(clock_phase(clock.row(t)) - clock_phase(clock.row(t - 1)), 2 * M_PI);
-      speed += dataset.displacements.row(t).head<2>().norm() * dataset.fps;
-      ++pairs;
-    }
-    if (pairs < min_pairs) continue;
-    rates[{clip.style, clip.content}].push_back(advance / pairs);
-    speeds[{clip.style, clip.content}].push_back(speed / pairs);
+    // Each foot's touchdowns and lift-offs, in frame order, kind by kind.
+    std::vector<std::pair<int, int>> changes[2];  // {frame, side}: [0] touchdowns, [1] lift-offs
+    for (int t = 1; t < clip.num_frames; ++t)
+      for (int side = 0; side < 2; ++side) {
+        const auto row = [&](int f) { return dataset.contacts.row(clip.first_frame + f); };
+        const bool now = row(t)(2 * side) || row(t)(2 * side + 1);
+        const bool before = row(t - 1)(2 * side) || row(t - 1)(2 * side + 1);
+        if (now != before) changes[now ? 0 : 1].push_back({t, side});
+      }
+    double half_cycles = 0;
+    int frames = 0, first = clip.num_frames, last = 0;
+    for (const auto& kind : changes)
+      for (size_t k = 1; k < kind.size(); ++k) {
+        const int gap = kind[k].first - kind[k - 1].first;
+        if (kind[k].second == kind[k - 1].second || gap > max_gap || gap < min_gap) continue;
+        half_cycles += 1, frames += gap;
+        first = std::min(first, kind[k - 1].first), last = std::max(last, kind[k].first);
+      }
+    if (frames < min_frames) continue;
+    double speed = 0;
+    for (int t = first + 1; t <= last; ++t)
+      speed += dataset.displacements.row(clip.first_frame + t).head<2>().norm() * dataset.fps;
+    rates[{clip.style, clip.content}].push_back(M_PI * half_cycles / frames);
+    speeds[{clip.style, clip.content}].push_back(speed / (last - first));
   }
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());

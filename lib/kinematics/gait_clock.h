@@ -45,14 +45,22 @@ bool clock_runs(const Eigen::Ref<const Eigen::RowVectorXd>& clock);
 Poses dataset_gait_clock(const Dataset& dataset, const GaitClockOptions& options = {});
 
 // The cadence of each (style, content) of the dataset's training clips: the median over the
-// clips of their mean phase advance per frame (rad) over frame pairs where the clock runs,
-// and of their mean speed (m/s) over those frames; clips with fewer than `min_pairs` such
-// pairs are not counted. 0 where no clip counts. styles x contents, the dataset's indices.
+// clips of their rate (rad per frame: pi over the mean number of frames from one foot's
+// touchdown to the other's, and from one foot's lift-off to the other's, at most
+// max_step_seconds and at least kMinStepSeconds apart: closer, the two feet land or take off
+// together, as in a jump), and of their mean speed (m/s) from the first to the last of those
+// touchdowns and lift-offs; clips whose intervals add up to fewer than `min_frames` frames are
+// not counted. Touchdowns and lift-offs are taken kind by kind, not as the clock's events: a
+// clock event is the midpoint of one foot's lift-off and the other's touchdown, and at a
+// clip's ends one of the two may be outside, which in a Xia run clip of 16 frames with one
+// stance would pass the stance itself for half a cycle. 0 where no clip counts. styles x
+// contents, the dataset's indices.
+inline constexpr double kMinStepSeconds = 0.15;
 struct GaitCadence {
   Eigen::MatrixXd rate;   // rad per frame
   Eigen::MatrixXd speed;  // m/s
 };
-GaitCadence measure_cadence(const Dataset& dataset, const Poses& clock, int min_pairs = 10);
+GaitCadence measure_cadence(const Dataset& dataset, const GaitClockOptions& options = {}, int min_frames = 10);
 
 // The clock of a designed motion, which has no contacts to read it from: frame t's phase
 // is frame t-1's (`start_phase` before frame 0) plus the cadence rate of its (style,

@@ -88,6 +88,47 @@ print("ok")' model.npz
   assert_no_output_file . out.npz
 }
 
+@test "--remeasure writes the model a run of this release would: the same bytes" {
+  run -0 train "$DATASET" --steps 2 -q -o model.npz
+  run --separate-stderr "$SVR_BIN/flow-train" "$DATASET" --remeasure model.npz -o again.npz
+  assert_success
+  [[ $stderr == *"measured the gait cadence and the latent process of model.npz"* ]] || fail "no log line: $stderr"
+  cmp model.npz again.npz
+}
+
+@test "--remeasure puts back a cadence that is off, and keeps the flow" {
+  need_numpy
+  run -0 train "$DATASET" --steps 2 -q -o model.npz
+  run -0 py '
+d = dict(np.load(sys.argv[1]))
+assert (d["gait_rate"] > 0).any(), d["gait_rate"]
+d["gait_rate"] = d["gait_rate"] * 2
+np.savez(sys.argv[2], **d)' model.npz off.npz
+  run -0 "$SVR_BIN/flow-train" -q "$DATASET" --remeasure off.npz -o again.npz
+  run -0 py '
+a, b = np.load(sys.argv[1]), np.load(sys.argv[2])
+assert sorted(a.files) == sorted(b.files)
+for k in a.files:
+    assert np.array_equal(a[k], b[k]), k
+print("ok")' model.npz again.npz
+  assert_output ok
+}
+
+@test "--remeasure refuses a checkpoint, a dataset of other labels, and --resume" {
+  run -0 train "$DATASET" --steps 2 -q --checkpoint run.ckpt -o model.npz
+  run --separate-stderr "$SVR_BIN/flow-train" "$DATASET" --remeasure run.ckpt -o out.npz
+  assert_failure 1
+  assert_error_line "run.ckpt" "is a checkpoint"
+  assert_no_output_file . out.npz
+  run -0 "$SVR_BIN/bvh-import" -q --dataset "$SYN" --window 16 --style other -o other.npz
+  run --separate-stderr "$SVR_BIN/flow-train" other.npz --remeasure model.npz -o out.npz
+  assert_failure 1
+  assert_error_line "model.npz" "other labels"
+  assert_no_output_file . out.npz
+  run --separate-stderr "$SVR_BIN/flow-train" "$DATASET" --remeasure model.npz --resume run.ckpt -o out.npz
+  assert_failure 2
+}
+
 @test "a run that diverges stops: exit 1, one line, no model file, the checkpoint from before it kept" {
   need_numpy
   # At 20 times the default learning rate the tiny model's loss jumps from -377 to 800 and

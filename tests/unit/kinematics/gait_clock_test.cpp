@@ -96,9 +96,42 @@ TEST(MeasureCadence, TheMedianClipsRateAndSpeedOfEachPair) {
   d.displacements.col(1).setConstant(1.2 / kFps);
   d.clips.push_back({"a", 0, 0, false, Augmentation::none, 0, 120});
   d.clips.push_back({"b", 0, 0, true, Augmentation::none, 120, 120});
-  const GaitCadence c = measure_cadence(d, dataset_gait_clock(d));
+  const GaitCadence c = measure_cadence(d);
   EXPECT_NEAR(c.rate(0, 0), M_PI / 20, 1e-9);
   EXPECT_NEAR(c.speed(0, 0), 1.2, 1e-9);
+}
+
+// A run of stance 8 and flight 4 frames (a cycle of 24), cut out from frame `from` for
+// `frames` frames: it starts in a flight and ends in one.
+FrameFlags cut_run(int from, int frames) { return gait(from + frames, 8, 4).bottomRows(frames); }
+
+TEST(MeasureCadence, AShortClipsEndsDoNotShortenItsSteps) {
+  // Clips of one run (a step every 12 frames), cut to start and end in a flight: the first
+  // and last clock events lack the other foot's lift-off or touchdown, and counted as clock
+  // events they would make the 24-frame clip step every 10 frames and the 60-frame one every
+  // 11. One foot's touchdown to the other's, and lift-off to lift-off, give 12 in both.
+  for (const int frames : {24, 60}) {
+    Dataset d;
+    d.fps = kFps;
+    d.style_names = {"neutral"};
+    d.content_names = {"run"};
+    d.contacts = cut_run(10, frames);
+    d.displacements = Poses::Zero(frames, 3);
+    d.displacements.col(1).setConstant(1.5 / kFps);
+    d.clips.push_back({"a", 0, 0, false, Augmentation::none, 0, frames});
+    const GaitCadence c = measure_cadence(d);
+    EXPECT_NEAR(c.rate(0, 0), M_PI / 12, 1e-9) << frames;
+    EXPECT_NEAR(c.speed(0, 0), 1.5, 1e-9) << frames;
+  }
+  // One touchdown and one lift-off, of one foot: no step to measure.
+  Dataset d;
+  d.fps = kFps;
+  d.style_names = {"neutral"};
+  d.content_names = {"run"};
+  d.contacts = cut_run(10, 14);
+  d.displacements = Poses::Zero(14, 3);
+  d.clips.push_back({"a", 0, 0, false, Augmentation::none, 0, 14});
+  EXPECT_EQ(measure_cadence(d).rate(0, 0), 0.0);
 }
 
 }  // namespace
