@@ -10,7 +10,8 @@
 // the same parameters as the run that was not interrupted. A run that diverges
 // (DivergenceGuard) stops with an InputError, its log ending with {"step", "train_nll",
 // "loss", "diverged": true, "wall_seconds"}; no checkpoint is written while its loss is above
-// the guard's margin, so the last one kept is from before the divergence.
+// the guard's margin (also at the end of a run stopped early), so the last one kept is from
+// before the divergence.
 #pragma once
 
 #include <functional>

@@ -143,6 +143,13 @@ print("ok")' model.npz again.npz
   assert_output true
   run -0 py 'print(json.loads(str(np.load(sys.argv[1])["training"]))["steps"])' run.ckpt
   assert_output 1
+  # Stopped before the guard's 20 steps are up, the run keeps the checkpoint from before too.
+  run --separate-stderr train "$DATASET" "${fast[@]}" --stop-after 10 --checkpoint late.ckpt --checkpoint-every 1 \
+    -o late.npz
+  assert_success
+  [[ $stderr == *"above its best; the checkpoint of step 1 is kept"* ]] || fail "no line on the kept checkpoint: $stderr"
+  run -0 py 'print(json.loads(str(np.load(sys.argv[1])["training"]))["steps"])' late.ckpt
+  assert_output 1
   # Without the guard the run goes on to its last step.
   run -0 train "$DATASET" -q "${fast[@]}" --divergence-margin 0 -o out.npz
   [[ -s out.npz ]]
