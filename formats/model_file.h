@@ -22,7 +22,8 @@
 //     on the training clips by flow-train; absent: independent draws
 //   param/<name> (float32, rows x cols): each tensor by canonical name
 // A checkpoint is a model file with the trainer's state as well:
-//   adam/step (int32), adam/first/<name>, adam/second/<name> (float32), sampler (str)
+//   adam/step (int32), adam/first/<name>, adam/second/<name> (float32), sampler (str),
+//   guard/best (float64): the divergence guard's best loss so far (optional; absent: none)
 // Loading checks every tensor's presence and shape, and says which one is wrong.
 #pragma once
 
@@ -58,6 +59,7 @@ struct TrainerState {
   int adam_step = 0;
   std::vector<ad::Matrix> adam_first, adam_second;
   std::string sampler;
+  double guard_best = INFINITY;  // the divergence guard's best loss so far
 };
 
 struct LoadedModel {

@@ -108,11 +108,13 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
                            {"seed", options.train.seed},
                            {"windows", dataset.windows.size()}};
   };
+  DivergenceGuard guard(options.divergence_margin);
+  if (resumed) guard.restore(resumed->guard_best);
   auto checkpoint = [&] {
     record();
     const ad::AdamState& adam = trainer.optimizer().state();
     const TrainerState state{static_cast<int>(adam.step_count), adam.first_moments, adam.second_moments,
-                             trainer.sampler_state()};
+                             trainer.sampler_state(), guard.best()};
     write_file(options.checkpoint, model_file::encode(model.info, *model.flow, &state));
   };
   if (!resumed) {
@@ -121,7 +123,6 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
     if (log) log << Json{{"step", 0}, {"test_nll", initial}, {"wall_seconds", seconds()}}.dump() << "\n";
   }
   int steps_this_run = 0;
-  DivergenceGuard guard(options.divergence_margin);
   int checkpointed = resumed ? resumed->adam_step : -1;  // the step of the last checkpoint kept
   while (trainer.steps_done() < options.train.steps) {
     if (options.stop_after > 0 && steps_this_run >= options.stop_after) break;

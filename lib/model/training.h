@@ -123,6 +123,8 @@ void roll_out_contexts(const Flow& flow, const Normalisation& normalisation, Bat
 class DivergenceGuard {
  public:
   explicit DivergenceGuard(double margin, int patience = 20) : margin_(margin), patience_(patience) {}
+  // A resumed run's guard: the best loss before its checkpoint.
+  void restore(double best) { best_ = best; }
   // Records a step's loss (a margin of 0 or less never calls it diverged). True once diverged.
   bool update(double loss);
   // Whether the last loss recorded was more than the margin above the best.

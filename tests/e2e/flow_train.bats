@@ -150,6 +150,12 @@ print("ok")' model.npz again.npz
   [[ $stderr == *"above its best; the checkpoint of step 1 is kept"* ]] || fail "no line on the kept checkpoint: $stderr"
   run -0 py 'print(json.loads(str(np.load(sys.argv[1])["training"]))["steps"])' late.ckpt
   assert_output 1
+  # Resumed from the checkpoint of step 1, the guard keeps that step's best: the run diverges
+  # at step 21 as before, not at a best made of the diverged losses.
+  run -0 train "$DATASET" -q "${fast[@]}" --stop-after 1 --checkpoint first.ckpt -o first.npz
+  run --separate-stderr train "$DATASET" -q "${fast[@]}" --resume first.ckpt --checkpoint first.ckpt -o resumed.npz
+  assert_failure 1
+  assert_error_line "" "training diverged at step 21" "the checkpoint of step 1 is kept"
   # Without the guard the run goes on to its last step.
   run -0 train "$DATASET" -q "${fast[@]}" --divergence-margin 0 -o out.npz
   [[ -s out.npz ]]

@@ -57,6 +57,29 @@ TEST(ModelFile, RoundTripKeepsEveryTensorAndTheConfiguration) {
   EXPECT_EQ(model_file::encode(back.info, *back.flow), bytes);
 }
 
+TEST(ModelFile, ACheckpointKeepsTheTrainersStateAndTheGuardsBest) {
+  const FlowConfig config = tiny();
+  Flow flow(config);
+  TrainerState state;
+  state.adam_step = 7;
+  for (const auto& [name, var] : flow.parameters().all()) {
+    state.adam_first.push_back(ad::Matrix::Constant(var.rows(), var.cols(), 0.5f));
+    state.adam_second.push_back(ad::Matrix::Constant(var.rows(), var.cols(), 0.25f));
+  }
+  state.sampler = "12345";
+  state.guard_best = -377.25;
+  const LoadedModel back = model_file::decode(model_file::encode(info_for(config), flow, &state), "c.npz");
+  ASSERT_TRUE(back.trainer_state);
+  EXPECT_EQ(back.trainer_state->adam_step, 7);
+  EXPECT_EQ(back.trainer_state->adam_first, state.adam_first);
+  EXPECT_EQ(back.trainer_state->sampler, "12345");
+  EXPECT_EQ(back.trainer_state->guard_best, -377.25);
+  // No best yet (a guard that has seen no step, or an older checkpoint): none is stored.
+  state.guard_best = INFINITY;
+  const LoadedModel fresh = model_file::decode(model_file::encode(info_for(config), flow, &state), "c.npz");
+  EXPECT_EQ(fresh.trainer_state->guard_best, INFINITY);
+}
+
 TEST(ModelFile, AGaitClockModelKeepsItsCadence) {
   FlowConfig config = tiny();
   config.gait_clock = true;
