@@ -6,6 +6,17 @@
 
 namespace svr {
 
+namespace {
+
+// Whether the foot of `side` (0 left, 1 right), its ankle or its toe, is in contact at frame
+// t of `contacts` (frames x 4, skeleton21::kFootJoints).
+template <typename Flags>
+bool foot_down(const Flags& contacts, int t, int side) {
+  return contacts(t, 2 * side) || contacts(t, 2 * side + 1);
+}
+
+}  // namespace
+
 Poses gait_clock(const FrameFlags& contacts, double fps, const GaitClockOptions& options) {
   const int n = static_cast<int>(contacts.rows());
   Poses out = Poses::Zero(n, 2);
@@ -20,8 +31,7 @@ Poses gait_clock(const FrameFlags& contacts, double fps, const GaitClockOptions&
   // takes over from the other); a right touchdown and a left lift-off are its pi.
   for (int t = 1; t < n; ++t)
     for (int side = 0; side < 2; ++side) {
-      const bool now = contacts(t, 2 * side) || contacts(t, 2 * side + 1);
-      const bool before = contacts(t - 1, 2 * side) || contacts(t - 1, 2 * side + 1);
+      const bool now = foot_down(contacts, t, side), before = foot_down(contacts, t - 1, side);
       if (now == before) continue;
       const int half = now ? side : 1 - side;
       // The same half close after: the other foot's touchdown after a flight (or the end of
@@ -106,11 +116,10 @@ GaitCadence measure_cadence(const Dataset& dataset, const GaitClockOptions& opti
     if (clip.test) continue;
     // Each foot's touchdowns and lift-offs, in frame order, kind by kind.
     std::vector<std::pair<int, int>> changes[2];  // {frame, side}: [0] touchdowns, [1] lift-offs
+    const auto contacts = dataset.contacts.middleRows(clip.first_frame, clip.num_frames);
     for (int t = 1; t < clip.num_frames; ++t)
       for (int side = 0; side < 2; ++side) {
-        const auto row = [&](int f) { return dataset.contacts.row(clip.first_frame + f); };
-        const bool now = row(t)(2 * side) || row(t)(2 * side + 1);
-        const bool before = row(t - 1)(2 * side) || row(t - 1)(2 * side + 1);
+        const bool now = foot_down(contacts, t, side), before = foot_down(contacts, t - 1, side);
         if (now != before) changes[now ? 0 : 1].push_back({t, side});
       }
     double half_cycles = 0;
