@@ -40,11 +40,12 @@
 #include "formats/model_file.h"
 #include "kinematics/speed_dictionary.h"
 #include "model/classifier.h"
+#include "synthesis/synthesis.h"
 
 namespace svr {
 
 struct BenchmarkOptions {
-  float temperature = 1.0f;  // of generation (flow-sample's default)
+  float temperature = kDefaultTemperature;  // of generation (flow-sample's default)
   std::optional<float> latent_correlation;  // of generation (SampleOptions)
   int takes = 5;             // generated takes per control
   int sc_frames = 160;       // frames of each transfer measured (the paper's 160)

@@ -20,8 +20,13 @@ namespace svr {
 std::vector<Eigen::Index> label_indices(const LabelTrack& track, const std::vector<std::string>& model_names,
                                         const std::string& kind, const std::string& override_name = {});
 
+// The default spread of the latents around their style's mean (flow-sample's --temperature):
+// 0.7, as Glow's samples. On the Xia test controls and designed paths it keeps the styles
+// recognised as often as at 1, with bones nearer their length and less shaking (README).
+inline constexpr float kDefaultTemperature = 0.7f;
+
 struct SampleOptions {
-  float temperature = 1.0f;  // spread of the latents around their style's mean
+  float temperature = kDefaultTemperature;  // spread of the latents around their style's mean
   // Consecutive frames' latents follow the model's latent process (model/latent.h), or when
   // set an AR(1) of this correlation (0: independent draws, as in the paper).
   std::optional<float> latent_correlation;

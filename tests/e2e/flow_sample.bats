@@ -52,9 +52,11 @@ print("ok")' "$CONTROL" motion.npz
 @test "latents follow the model's latent process; --latent-correlation 0 draws each frame on its own" {
   need_numpy
   run -0 py 'm = np.load(sys.argv[1]); assert m["latent_process"].shape in [(1,), (2,)], m.files; print("ok")' "$TINY"
-  run -0 sample "$CONTROL" --seed 3 -o process.json
-  run -0 sample "$CONTROL" --seed 3 --latent-correlation 0 -o independent.json
-  run -0 sample "$CONTROL" --seed 3 --latent-correlation 0.95 -o slow.json
+  # At temperature 1, the latents' own spread (at 0.7 the tiny model's own process and 0.95
+  # shake alike).
+  run -0 sample "$CONTROL" --seed 3 -t 1 -o process.json
+  run -0 sample "$CONTROL" --seed 3 -t 1 --latent-correlation 0 -o independent.json
+  run -0 sample "$CONTROL" --seed 3 -t 1 --latent-correlation 0.95 -o slow.json
   run -0 jq -e '.metadata["flow-sample"].latent_correlation == "model"' process.json
   run -0 jq -e '.metadata["flow-sample"].latent_correlation == 0' independent.json
   # Frame-to-frame change of the poses relative to the hips: least with the slowest latents.
