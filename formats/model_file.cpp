@@ -132,7 +132,8 @@ std::string encode(const ModelInfo& info, const Flow& flow, const TrainerState* 
       e.emplace_back("adam/second/" + all[i].first, matrix_array(state->adam_second.at(i)));
     }
     e.emplace_back("sampler", npy::Array::from_string(state->sampler));
-    if (std::isfinite(state->guard_best)) e.emplace_back("guard/best", npy::Array::from_float64(&state->guard_best, {}));
+    if (std::isfinite(state->guard_best))
+      e.emplace_back("guard/best", npy::Array::from_float64(&state->guard_best, {}));
   }
   return npz::encode(e);
 }
@@ -228,7 +229,8 @@ LoadedModel decode(std::string_view bytes, const std::string& where) {
     state.sampler = npz::one_string(entries, "sampler", kFile, where);
     if (const npy::Array* best = npz::find(entries, "guard/best")) {
       const std::vector<double> value = best->to_float64(where + ": guard/best");
-      if (value.size() != 1 || !std::isfinite(value[0])) throw InputError("is not one finite number", where + ": guard/best");
+      if (value.size() != 1 || !std::isfinite(value[0]))
+        throw InputError("is not one finite number", where + ": guard/best");
       state.guard_best = value[0];
     }
     model.trainer_state = std::move(state);
