@@ -78,6 +78,20 @@ TEST(ModelFile, ACheckpointKeepsTheTrainersStateAndTheGuardsBest) {
   state.guard_best = INFINITY;
   const LoadedModel fresh = model_file::decode(model_file::encode(info_for(config), flow, &state), "c.npz");
   EXPECT_EQ(fresh.trainer_state->guard_best, INFINITY);
+  // A best that is not a finite number is named.
+  state.guard_best = 1.0;
+  npz::Entries entries = npz::decode(model_file::encode(info_for(config), flow, &state), "c.npz");
+  for (auto& [name, array] : entries)
+    if (name == "guard/best") {
+      const double nan = NAN;
+      array = npy::Array::from_float64(&nan, {});
+    }
+  try {
+    model_file::decode(npz::encode(entries), "c.npz");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), "c.npz: guard/best");
+  }
 }
 
 TEST(ModelFile, AGaitClockModelKeepsItsCadence) {
