@@ -179,12 +179,15 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
   }
   // A run stopped while its loss is above the guard's margin keeps the checkpoint from
   // before, as a diverging one does.
-  if (!options.checkpoint.empty() && !guard.above()) checkpoint();
-  else if (!options.checkpoint.empty())
-    progress << "flow-train: the loss is more than " << options.divergence_margin << " above its best; the "
-             << (checkpointed >= 0 ? "checkpoint of step " + std::to_string(checkpointed) + " is kept"
-                                   : std::string("checkpoint is not written"))
-             << "\n";
+  if (!options.checkpoint.empty()) {
+    if (!guard.above())
+      checkpoint();
+    else
+      progress << "flow-train: the loss is more than " << options.divergence_margin << " above its best; the "
+               << (checkpointed >= 0 ? "checkpoint of step " + std::to_string(checkpointed) + " is kept"
+                                     : std::string("checkpoint is not written"))
+               << "\n";
+  }
   record();
   model.info.starts = start_contexts(dataset, model.flow->config().context_frames);
   model.info.training["final_test_nll"] = trainer.evaluate_nll(false);

@@ -110,7 +110,7 @@ Poses dataset_gait_clock(const Dataset& dataset, const GaitClockOptions& options
 
 GaitCadence measure_cadence(const Dataset& dataset, const GaitClockOptions& options, int min_frames) {
   const Eigen::Index styles = Eigen::Index(dataset.style_names.size()), contents = Eigen::Index(dataset.content_names.size());
-  const double max_gap = options.max_step_seconds * dataset.fps, min_gap = kMinStepSeconds * dataset.fps;
+  const double max_gap = options.max_step_seconds * dataset.fps, min_gap = options.min_step_seconds * dataset.fps;
   std::map<std::pair<int, int>, std::vector<double>> rates, speeds;
   for (const DatasetClip& clip : dataset.clips) {
     if (clip.test) continue;
@@ -122,13 +122,12 @@ GaitCadence measure_cadence(const Dataset& dataset, const GaitClockOptions& opti
         const bool now = foot_down(contacts, t, side), before = foot_down(contacts, t - 1, side);
         if (now != before) changes[now ? 0 : 1].push_back({t, side});
       }
-    double half_cycles = 0;
-    int frames = 0, first = clip.num_frames, last = 0;
+    int half_cycles = 0, frames = 0, first = clip.num_frames, last = 0;
     for (const auto& kind : changes)
       for (size_t k = 1; k < kind.size(); ++k) {
         const int gap = kind[k].first - kind[k - 1].first;
         if (kind[k].second == kind[k - 1].second || gap > max_gap || gap < min_gap) continue;
-        half_cycles += 1, frames += gap;
+        ++half_cycles, frames += gap;
         first = std::min(first, kind[k - 1].first), last = std::max(last, kind[k].first);
       }
     if (frames < min_frames) continue;

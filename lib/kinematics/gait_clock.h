@@ -23,6 +23,8 @@ namespace svr {
 struct GaitClockOptions {
   double max_step_seconds = 1.0;
   double merge_seconds = 0.34;
+  // measure_cadence: steps shorter than this are both feet landing or taking off together.
+  double min_step_seconds = 0.15;
 };
 
 // contacts: frames x 4, the flags of skeleton21::kFootJoints (left ankle, left toe, right
@@ -47,7 +49,7 @@ Poses dataset_gait_clock(const Dataset& dataset, const GaitClockOptions& options
 // The cadence of each (style, content) of the dataset's training clips: the median over the
 // clips of their rate (rad per frame: pi over the mean number of frames from one foot's
 // touchdown to the other's, and from one foot's lift-off to the other's, at most
-// max_step_seconds and at least kMinStepSeconds apart: closer, the two feet land or take off
+// max_step_seconds and at least min_step_seconds apart: closer, the two feet land or take off
 // together, as in a jump), and of their mean speed (m/s) from the first to the last of those
 // touchdowns and lift-offs; clips whose intervals add up to fewer than `min_frames` frames are
 // not counted. Touchdowns and lift-offs are taken kind by kind, not as the clock's events: a
@@ -55,7 +57,6 @@ Poses dataset_gait_clock(const Dataset& dataset, const GaitClockOptions& options
 // clip's ends one of the two may be outside, which in a Xia run clip of 16 frames with one
 // stance would pass the stance itself for half a cycle. 0 where no clip counts. styles x
 // contents, the dataset's indices.
-inline constexpr double kMinStepSeconds = 0.15;
 struct GaitCadence {
   Eigen::MatrixXd rate;   // rad per frame
   Eigen::MatrixXd speed;  // m/s

@@ -101,9 +101,20 @@ TEST(MeasureCadence, TheMedianClipsRateAndSpeedOfEachPair) {
   EXPECT_NEAR(c.speed(0, 0), 1.2, 1e-9);
 }
 
-// A run of stance 8 and flight 4 frames (a cycle of 24), cut out from frame `from` for
-// `frames` frames: it starts in a flight and ends in one.
-FrameFlags cut_run(int from, int frames) { return gait(from + frames, 8, 4).bottomRows(frames); }
+// One neutral run training clip of these contacts, at 1.5 m/s: a run of stance 8 and flight
+// 4 frames (a cycle of 24), cut out from frame 10 for `frames` frames, so that it starts in a
+// flight and ends in one.
+Dataset cut_run(int frames) {
+  Dataset d;
+  d.fps = kFps;
+  d.style_names = {"neutral"};
+  d.content_names = {"run"};
+  d.contacts = gait(10 + frames, 8, 4).bottomRows(frames);
+  d.displacements = Poses::Zero(frames, 3);
+  d.displacements.col(1).setConstant(1.5 / kFps);
+  d.clips.push_back({"a", 0, 0, false, Augmentation::none, 0, frames});
+  return d;
+}
 
 TEST(MeasureCadence, AShortClipsEndsDoNotShortenItsSteps) {
   // Clips of one run (a step every 12 frames), cut to start and end in a flight: the first
@@ -111,27 +122,12 @@ TEST(MeasureCadence, AShortClipsEndsDoNotShortenItsSteps) {
   // events they would make the 24-frame clip step every 10 frames and the 60-frame one every
   // 11. One foot's touchdown to the other's, and lift-off to lift-off, give 12 in both.
   for (const int frames : {24, 60}) {
-    Dataset d;
-    d.fps = kFps;
-    d.style_names = {"neutral"};
-    d.content_names = {"run"};
-    d.contacts = cut_run(10, frames);
-    d.displacements = Poses::Zero(frames, 3);
-    d.displacements.col(1).setConstant(1.5 / kFps);
-    d.clips.push_back({"a", 0, 0, false, Augmentation::none, 0, frames});
-    const GaitCadence c = measure_cadence(d);
+    const GaitCadence c = measure_cadence(cut_run(frames));
     EXPECT_NEAR(c.rate(0, 0), M_PI / 12, 1e-9) << frames;
     EXPECT_NEAR(c.speed(0, 0), 1.5, 1e-9) << frames;
   }
   // One touchdown and one lift-off, of one foot: no step to measure.
-  Dataset d;
-  d.fps = kFps;
-  d.style_names = {"neutral"};
-  d.content_names = {"run"};
-  d.contacts = cut_run(10, 14);
-  d.displacements = Poses::Zero(14, 3);
-  d.clips.push_back({"a", 0, 0, false, Augmentation::none, 0, 14});
-  EXPECT_EQ(measure_cadence(d).rate(0, 0), 0.0);
+  EXPECT_EQ(measure_cadence(cut_run(14)).rate(0, 0), 0.0);
 }
 
 }  // namespace
