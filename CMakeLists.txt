@@ -57,6 +57,7 @@ add_library(svr_kinematics STATIC
   lib/kinematics/clip.cpp
   lib/kinematics/augment.cpp
   lib/kinematics/resample.cpp
+  lib/kinematics/low_pass.cpp
   lib/kinematics/dataset.cpp
   lib/kinematics/speed_dictionary.cpp
   lib/kinematics/velocity_design.cpp

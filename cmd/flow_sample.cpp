@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   app.add_option("-t,--temperature", sample.temperature, "Spread of the latents around their style's mean")
       ->capture_default_str()->check(cli::number_in(0, 10));
   cli::add_latent_correlation_option(app, sample.latent_correlation);
+  cli::add_smoothing_option(app, sample.smoothing_hz);
   app.add_option("-n,--count", sample.takes, "Varied motions for the same control; with more than one, "
                  "the output name holds %d, replaced by the take's number from 1")
       ->capture_default_str()->check(CLI::Range(1, 10000));
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
           {"temperature", sample.temperature},
           {"latent_correlation", sample.latent_correlation ? nlohmann::ordered_json(*sample.latent_correlation)
                                                            : nlohmann::ordered_json("model")},
+          {"smoothing_hz", sample.smoothing_hz},
           {"take", take + 1}};
     };
     if (stream_frames)

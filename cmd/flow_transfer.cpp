@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   app.add_option("content", tool.options.input, "Content clip; - is standard input")
       ->excludes(app.get_option("--input"));
   app.add_option("-s,--style-clip", style_path, "Style clip (a motion stream file)")->required();
+  double smoothing_hz = kDefaultSmoothingHz;
+  cli::add_smoothing_option(app, smoothing_hz);
 
   return tool.run(argc, argv, [&] {
     const LoadedModel model = tool.load_model();
@@ -23,8 +25,9 @@ int main(int argc, char** argv) {
     stream::require(content, {Field::fps, Field::positions, Field::root, Field::style, Field::content},
                     tool.input_name());
     stream::require(style, {Field::fps, Field::positions, Field::root, Field::style, Field::content}, style_path);
-    Motion motion = transfer_style(model, content, style);
-    motion.metadata["flow-transfer"] = {{"model", cli::find_model(tool.options.model)}, {"style_clip", style_path}};
+    Motion motion = transfer_style(model, content, style, smoothing_hz);
+    motion.metadata["flow-transfer"] = {
+        {"model", cli::find_model(tool.options.model)}, {"style_clip", style_path}, {"smoothing_hz", smoothing_hz}};
     tool.write_motion(motion);
   });
 }

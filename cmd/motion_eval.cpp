@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   app.add_option("--temperature", benchmark.temperature, "Benchmark: temperature of generation")
       ->capture_default_str()->check(cli::number_in(0, 10));
   cli::add_latent_correlation_option(app, benchmark.latent_correlation, "Benchmark: ");
+  cli::add_smoothing_option(app, benchmark.smoothing_hz, "Benchmark: ");
   app.add_option("--sc-frames", benchmark.sc_frames, "Benchmark: frames of each style transfer measured")
       ->capture_default_str()->check(CLI::Range(2, 100000));
   app.add_option("--long-frames", benchmark.long_frames, "Benchmark: frames of each long generated trajectory")
@@ -110,6 +111,7 @@ int main(int argc, char** argv) {
                        {"latent_correlation", benchmark.latent_correlation
                                                   ? nlohmann::ordered_json(*benchmark.latent_correlation)
                                                   : nlohmann::ordered_json("model")},
+                       {"smoothing_hz", benchmark.smoothing_hz},
                        {"takes", benchmark.takes},
                        {"sc_frames", benchmark.sc_frames}, {"long_frames", benchmark.long_frames},
                        {"leave_out", benchmark.leave_out},

@@ -113,12 +113,13 @@ _stylevr_flow_sample() {
     -m|--model) _stylevr_compgen file '' '' "$cur"; return 0 ;;
     -t|--temperature) return 0 ;;
     --latent-correlation) return 0 ;;
+    --smooth) return 0 ;;
     -n|--count) return 0 ;;
     --style) return 0 ;;
     --warmup) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --seed\ -m\ --model\ -q\ --quiet\ -t\ --temperature\ --latent-correlation\ -n\ --count\ --style\ --warmup\ --stream -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --seed\ -m\ --model\ -q\ --quiet\ -t\ --temperature\ --latent-correlation\ --smooth\ -n\ --count\ --style\ --warmup\ --stream -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"
@@ -174,9 +175,10 @@ _stylevr_flow_transfer() {
     --format) _stylevr_compgen choice json\ npz\ npy '' "$cur"; return 0 ;;
     -m|--model) _stylevr_compgen file '' '' "$cur"; return 0 ;;
     -s|--style-clip) _stylevr_compgen file '' '' "$cur"; return 0 ;;
+    --smooth) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ -m\ --model\ -q\ --quiet\ -s\ --style-clip -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ -m\ --model\ -q\ --quiet\ -s\ --style-clip\ --smooth -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"
@@ -221,6 +223,7 @@ _stylevr_motion_eval() {
     -n|--takes) return 0 ;;
     --temperature) return 0 ;;
     --latent-correlation) return 0 ;;
+    --smooth) return 0 ;;
     --sc-frames) return 0 ;;
     --long-frames) return 0 ;;
     --speeds) return 0 ;;
@@ -232,7 +235,7 @@ _stylevr_motion_eval() {
     --classifier-steps) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --latent-correlation\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --contact-hold-speed\ --classifier-steps -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --latent-correlation\ --smooth\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --contact-hold-speed\ --classifier-steps -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"

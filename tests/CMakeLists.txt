@@ -11,6 +11,7 @@ set(SVR_UNIT_TESTS
   unit/kinematics/contacts_test.cpp
   unit/kinematics/gait_clock_test.cpp
   unit/kinematics/resample_test.cpp
+  unit/kinematics/low_pass_test.cpp
   unit/kinematics/augment_test.cpp
   unit/kinematics/dataset_test.cpp
   unit/kinematics/speed_dictionary_test.cpp

@@ -71,6 +71,12 @@ void add_latent_correlation_option(CLI::App& app, std::optional<float>& correlat
       ->check(number_in(0, 0.999));
 }
 
+void add_smoothing_option(CLI::App& app, double& cutoff_hz, const std::string& prefix) {
+  std::string text = "cutoff of the low-pass filter on the generated poses, Hz (0: none)";
+  if (prefix.empty()) text[0] = 'C';
+  app.add_option("--smooth", cutoff_hz, prefix + text)->type_name("HZ")->capture_default_str()->check(number_in(0, 14));
+}
+
 SpeedDictionary load_speeds(const std::string& option, std::string* path) {
   const std::string file = find_speeds(option);
   if (path) *path = file;

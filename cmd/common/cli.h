@@ -82,6 +82,9 @@ CLI::Validator number_in(double lower, double upper);  // lower <= value <= uppe
 // --latent-correlation: an AR(1) of consecutive latents instead of the model's latent process.
 void add_latent_correlation_option(CLI::App& app, std::optional<float>& correlation, const std::string& prefix = {});
 
+// --smooth: the cutoff of the low-pass filter on generated poses (synthesis/synthesis.h).
+void add_smoothing_option(CLI::App& app, double& cutoff_hz, const std::string& prefix = {});
+
 // --contact-speed and --contact-height, the thresholds of foot contact detection.
 void add_contact_options(CLI::App& app, ContactOptions& contacts);
 

@@ -264,6 +264,7 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
     SampleOptions sample;
     sample.temperature = options.temperature;
     sample.latent_correlation = options.latent_correlation;
+    sample.smoothing_hz = options.smoothing_hz;
     sample.takes = options.takes;
     sample.seed = options.seed * 1000003u + i;
     std::vector<Motion> takes = sample_motions(model, real[i], sample);
@@ -291,7 +292,8 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   std::vector<std::string> transferred_styles, transferred_contents;
   std::vector<double> sc;
   for (const auto& [content, style] : pairs) {
-    Motion out = transfer_style(model, first_frames(real[content], options.sc_frames), real[style]);
+    Motion out =
+        transfer_style(model, first_frames(real[content], options.sc_frames), real[style], options.smoothing_hz);
     sc.push_back(pose_distance(local_motion(out).local, local_motion(real[style]).local));
     result.sc_frames += out.num_frames();
     transferred.push_back(std::move(out));
@@ -303,7 +305,8 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   std::vector<double> self;
   for (const Motion& clip : real) {
     const Motion restyled = first_frames(clip, options.sc_frames);
-    self.push_back(pose_distance(local_motion(transfer_style(model, restyled, clip)).local, local_motion(clip).local));
+    self.push_back(pose_distance(local_motion(transfer_style(model, restyled, clip, options.smoothing_hz)).local,
+                                 local_motion(clip).local));
   }
   result.sc_self = spread_of(self);
   Line transferred_line = quality_line("transferred", transferred, transferred_bones, options.quality);
@@ -326,6 +329,7 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
     SampleOptions sample;
     sample.temperature = options.temperature;
     sample.latent_correlation = options.latent_correlation;
+    sample.smoothing_hz = options.smoothing_hz;
     sample.seed = options.seed * 1000003u + 500000u + i;
     Motion motion = std::move(
         sample_motions(model, designed_control(speeds, *long_gaits[k], options.long_frames, dataset.fps), sample)

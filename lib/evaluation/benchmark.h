@@ -47,6 +47,7 @@ namespace svr {
 struct BenchmarkOptions {
   float temperature = kDefaultTemperature;  // of generation (flow-sample's default)
   std::optional<float> latent_correlation;  // of generation (SampleOptions)
+  double smoothing_hz = kDefaultSmoothingHz;  // of generation and transfer (SampleOptions)
   int takes = 5;             // generated takes per control
   int sc_frames = 160;       // frames of each transfer measured (the paper's 160)
   int long_frames = 600;     // frames of each long trajectory (20 s at 30 fps)

@@ -10,6 +10,7 @@
 #include "kinematics/clip.h"
 #include "kinematics/contacts.h"
 #include "kinematics/gait_clock.h"
+#include "kinematics/low_pass.h"
 #include "kinematics/skeleton21.h"
 #include "model/generation.h"
 
@@ -166,31 +167,45 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
       z.row(k) = latents[size_t(k)].next(styles[size_t(t)], options.temperature);
     return generator.next(z, frame);
   };
-  for (int w = 0; w < warmup; ++w) step(w);
+  // The output is low-passed (kinematics/low_pass.h), the model's context is not: the
+  // filter reads the last warm-up frames before the first, and a frame is out once the
+  // filter has the frames after it.
+  std::vector<FrameLowPass> filters(size_t(takes), FrameLowPass(options.smoothing_hz, control.fps));
+  for (int w = 0; w < warmup; ++w) {
+    const Eigen::MatrixXf poses = step(w);
+    if (w + kLowPassRadius >= warmup && poses.allFinite())
+      for (int k = 0; k < takes; ++k) filters[size_t(k)].history(poses.row(k).cast<double>());
+  }
 
   const Poses root = control.root.rows() == frames
                          ? Poses(control.root.cast<double>())
                          : root_from_displacements(control.displacements.cast<double>(), Eigen::Vector3d::Zero());
   std::vector<Poses> local(options.on_frame ? 0 : size_t(takes), Poses(frames, config.pose_size));
+  auto emit = [&](int t, int k, const Eigen::RowVectorXd& pose) {
+    if (!options.on_frame) {
+      local[size_t(k)].row(t) = pose;
+      return;
+    }
+    Motion one;
+    one.fps = control.fps;
+    one.root = root.row(t).cast<float>();
+    one.positions = to_world_poses(pose, root.row(t)).cast<float>();
+    one.displacements = control.displacements.row(t);
+    one.style = track_of({styles[size_t(t)]}, model.info.style_names);
+    one.content = track_of({contents[size_t(t)]}, model.info.content_names);
+    one.metadata = control.metadata;
+    options.on_frame(t, k, one);
+  };
+  std::vector<int> emitted(size_t(takes), 0);
+  auto emit_all = [&](int k, const std::vector<Eigen::RowVectorXd>& ready) {
+    for (const Eigen::RowVectorXd& pose : ready) emit(emitted[size_t(k)]++, k, pose);
+  };
   for (int t = 0; t < frames; ++t) {
     const Eigen::MatrixXf poses = step(warmup + t);
     if (!poses.allFinite()) throw InputError("generation failed: non-finite pose at frame " + std::to_string(t));
-    if (!options.on_frame) {
-      for (int k = 0; k < takes; ++k) local[size_t(k)].row(t) = poses.row(k).cast<double>();
-      continue;
-    }
-    for (int k = 0; k < takes; ++k) {
-      Motion one;
-      one.fps = control.fps;
-      one.root = root.row(t).cast<float>();
-      one.positions = to_world_poses(poses.row(k).cast<double>(), root.row(t)).cast<float>();
-      one.displacements = control.displacements.row(t);
-      one.style = track_of({styles[size_t(t)]}, model.info.style_names);
-      one.content = track_of({contents[size_t(t)]}, model.info.content_names);
-      one.metadata = control.metadata;
-      options.on_frame(t, k, one);
-    }
+    for (int k = 0; k < takes; ++k) emit_all(k, filters[size_t(k)].push(poses.row(k).cast<double>()));
   }
+  for (int k = 0; k < takes; ++k) emit_all(k, filters[size_t(k)].finish());
   std::vector<Motion> out;
   for (size_t k = 0; k < local.size(); ++k) {
     Motion motion = to_world_motion(local[k], root, control.fps);
@@ -202,7 +217,7 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
   return out;
 }
 
-Motion transfer_style(const LoadedModel& model, const Motion& content, const Motion& style) {
+Motion transfer_style(const LoadedModel& model, const Motion& content, const Motion& style, double smoothing_hz) {
   const Flow& flow = *model.flow;
   const FlowConfig& config = flow.config();
   check_fps(content, "the content clip");
@@ -249,7 +264,7 @@ Motion transfer_style(const LoadedModel& model, const Motion& content, const Mot
     local.row(t) = pose.row(0).cast<double>();
     styles.push_back(style_labels[size_t(latent_frame)]);
   }
-  Motion motion = to_world_motion(local, root, content.fps);
+  Motion motion = to_world_motion(low_pass(local, smoothing_hz, content.fps), root, content.fps);
   motion.style = track_of(styles, model.info.style_names);
   motion.content = track_of(contents, model.info.content_names);
   motion.metadata = content.metadata;

@@ -25,27 +25,36 @@ std::vector<Eigen::Index> label_indices(const LabelTrack& track, const std::vect
 // recognised as often as at 1, with bones nearer their length and less shaking (README).
 inline constexpr float kDefaultTemperature = 0.7f;
 
+// The default cutoff of the low-pass filter on generated poses (flow-sample's --smooth,
+// kinematics/low_pass.h): 8 Hz. The sampling noise of the flow shakes the motion at 8 to
+// 15 Hz, where real walks and runs have little (README).
+inline constexpr double kDefaultSmoothingHz = 8.0;
+
 struct SampleOptions {
   float temperature = kDefaultTemperature;  // spread of the latents around their style's mean
   // Consecutive frames' latents follow the model's latent process (model/latent.h), or when
   // set an AR(1) of this correlation (0: independent draws, as in the paper).
   std::optional<float> latent_correlation;
+  // Cutoff of the low-pass filter on the generated root-local poses, Hz (0: none). The
+  // model's context is the unfiltered poses; the filter makes the output its radius late.
+  double smoothing_hz = kDefaultSmoothingHz;
   std::uint64_t seed = 0;    // take k draws from its own generator, seeded by (seed, k)
   int takes = 1;             // varied motions for the same control, generated together
   std::string style;         // non-empty: this style on every frame
   // Frames generated before the first and dropped, with the first frame's control: they
   // take the context from the mean pose into the motion. -1: the model's tau.
   int warmup_frames = -1;
-  // When set, each frame of each take is handed over as soon as it is made, as a one-frame
-  // motion (fps, positions, root, displacements, labels; no skeleton or contacts, which
-  // need the whole motion), and sample_motions keeps nothing and returns no motion.
+  // When set, each frame of each take is handed over as soon as the filter gives it out, as
+  // a one-frame motion (fps, positions, root, displacements, labels; no skeleton or
+  // contacts, which need the whole motion), and sample_motions keeps nothing and returns
+  // no motion.
   std::function<void(int frame, int take, const Motion& motion)> on_frame;
 };
 
 // Stylized generation (eq. 15): z_t from the style's latent component, decoded frame by
-// frame. The control needs fps (the model's), displacements, style and content labels; a
-// root trajectory, when present, places the motion (else it starts at the origin facing
-// +z). One motion per take.
+// frame, the output low-passed (SampleOptions::smoothing_hz). The control needs fps (the
+// model's), displacements, style and content labels; a root trajectory, when present,
+// places the motion (else it starts at the origin facing +z). One motion per take.
 std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& control, const SampleOptions& options);
 
 // Style transfer (eqs. 13-14): the style clip's latents, encoded under its own context and
@@ -55,7 +64,9 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
 // clips need fps (the model's), positions, root and labels; the result has the content
 // clip's length and root trajectory. Decoding starts from the content clip's first pose,
 // standing, the context that encoding gives a clip's first frame: a clip restyled with
-// itself comes back as it was.
-Motion transfer_style(const LoadedModel& model, const Motion& content, const Motion& style);
+// itself comes back as it was (with smoothing_hz 0; low-passed as sample_motions' output
+// otherwise, its start mirrored).
+Motion transfer_style(const LoadedModel& model, const Motion& content, const Motion& style,
+                      double smoothing_hz = kDefaultSmoothingHz);
 
 }  // namespace svr

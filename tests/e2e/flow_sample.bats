@@ -53,10 +53,10 @@ print("ok")' "$CONTROL" motion.npz
   need_numpy
   run -0 py 'm = np.load(sys.argv[1]); assert m["latent_process"].shape in [(1,), (2,)], m.files; print("ok")' "$TINY"
   # At temperature 1, the latents' own spread (at 0.7 the tiny model's own process and 0.95
-  # shake alike).
-  run -0 sample "$CONTROL" --seed 3 -t 1 -o process.json
-  run -0 sample "$CONTROL" --seed 3 -t 1 --latent-correlation 0 -o independent.json
-  run -0 sample "$CONTROL" --seed 3 -t 1 --latent-correlation 0.95 -o slow.json
+  # shake alike), and the model's own poses, not low-passed.
+  run -0 sample "$CONTROL" --seed 3 -t 1 --smooth 0 -o process.json
+  run -0 sample "$CONTROL" --seed 3 -t 1 --smooth 0 --latent-correlation 0 -o independent.json
+  run -0 sample "$CONTROL" --seed 3 -t 1 --smooth 0 --latent-correlation 0.95 -o slow.json
   run -0 jq -e '.metadata["flow-sample"].latent_correlation == "model"' process.json
   run -0 jq -e '.metadata["flow-sample"].latent_correlation == 0' independent.json
   # Frame-to-frame change of the poses relative to the hips: least with the slowest latents.
@@ -72,6 +72,26 @@ print("ok")' process.json independent.json slow.json
   run --separate-stderr sample "$CONTROL" --latent-correlation 1 -o out.json
   assert_failure 2
   assert_usage_line "--latent-correlation"
+  assert_no_output_file . out.json
+}
+
+@test "--smooth low-passes the default model's poses: they shake less and step the same" {
+  need_numpy
+  "$SVR_BIN/flow-sample" -q "$CONTROL" --seed 2 -o smooth.json
+  "$SVR_BIN/flow-sample" -q "$CONTROL" --seed 2 --smooth 0 -o raw.json
+  run -0 jq -e '.metadata["flow-sample"].smoothing_hz == 8' smooth.json
+  run -0 jq -e '.metadata["flow-sample"].smoothing_hz == 0' raw.json
+  run -0 py '
+s, r = (np.array(json.load(open(f))["positions"]) for f in sys.argv[1:])
+jerk = lambda p: np.linalg.norm(np.diff(p, n=3, axis=0), axis=2).mean()
+assert jerk(s) < 0.7 * jerk(r), (jerk(s), jerk(r))
+apart = np.linalg.norm(s - r, axis=2).mean()
+assert apart < 0.01, apart  # metres: the same motion, its noise gone
+print("ok")' smooth.json raw.json
+  assert_output ok
+  run --separate-stderr sample "$CONTROL" --smooth 15 -o out.json
+  assert_failure 2
+  assert_usage_line "--smooth"
   assert_no_output_file . out.json
 }
 

@@ -97,11 +97,15 @@ print("ok")' neutral.json restyled.npz
   need_xia
   need_numpy
   "$SVR_BIN/bvh-import" -q "$XIA/proud_01_000.bvh" -o proud.json
-  run -0 "$SVR_BIN/flow-transfer" -q proud.json -s proud.json -o same.npz
+  run -0 "$SVR_BIN/flow-transfer" -q proud.json -s proud.json --smooth 0 -o same.npz
+  run -0 "$SVR_BIN/flow-transfer" -q proud.json -s proud.json -o smooth.npz
   run -0 py '
 c, m = json.load(open(sys.argv[1])), np.load(sys.argv[2])
 error = np.abs(m["positions"] - np.asarray(c["positions"])).max()
 assert error < 1e-3, error
-print("ok")' proud.json same.npz
+# Low-passed (the default), within a centimetre.
+error = np.abs(np.load(sys.argv[3])["positions"] - np.asarray(c["positions"])).max()
+assert error < 1e-2, error
+print("ok")' proud.json same.npz smooth.npz
   assert_output ok
 }

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "formats/bvh_import.h"
 #include "formats/synthetic_bvh.h"
+#include "kinematics/low_pass.h"
 
 namespace svr {
 namespace {
@@ -59,6 +60,24 @@ TEST(SampleMotions, FollowTheControlsRootWithOneMotionPerTake) {
   EXPECT_GT((takes[0].positions - takes[1].positions).cwiseAbs().mean(), 1e-4f);
 }
 
+TEST(SampleMotions, LowPassTheModelsPosesWithoutFeedingThemBack) {
+  const LoadedModel model = tiny_model();
+  const Motion control = synthetic_clip("old", "walk");
+  SampleOptions options;
+  options.warmup_frames = 0;  // no warm-up frames for the filter to read: its start is mirrored
+  options.smoothing_hz = 0;
+  const Motion raw = sample_motions(model, control, options).front();
+  options.smoothing_hz = kDefaultSmoothingHz;
+  const Motion smoothed = sample_motions(model, control, options).front();
+  const Poses root = control.root.cast<double>();
+  const Poses raw_local = to_local_poses(raw.positions.cast<double>(), root);
+  const Poses expected = low_pass(raw_local, kDefaultSmoothingHz, control.fps);
+  // The filter's output is what the raw poses low-passed are: the model went on from the
+  // raw poses, not from the filtered ones.
+  EXPECT_LT((to_local_poses(smoothed.positions.cast<double>(), root) - expected).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_GT((smoothed.positions - raw.positions).cwiseAbs().maxCoeff(), 1e-3f);
+}
+
 TEST(SampleMotions, RejectsAnotherFrameRateAndMissingLabels) {
   const LoadedModel model = tiny_model();
   Motion control = synthetic_clip("old", "walk");
@@ -86,8 +105,11 @@ TEST(TransferStyle, KeepsTheContentClipsLengthAndTakesTheStyleLabel) {
 TEST(TransferStyle, GivesAClipRestyledWithItselfBack) {
   const LoadedModel model = tiny_model();
   const Motion clip = synthetic_clip("proud", "walk");
-  const Motion motion = transfer_style(model, clip, clip);
+  const Motion motion = transfer_style(model, clip, clip, 0);
   EXPECT_LT((motion.positions - clip.positions).cwiseAbs().maxCoeff(), 1e-3f);
+  // Low-passed, it comes back within a few millimetres: the filter keeps a real gait.
+  const Motion smoothed = transfer_style(model, clip, clip);
+  EXPECT_LT((smoothed.positions - clip.positions).cwiseAbs().maxCoeff(), 1e-2f);
 }
 
 }  // namespace
