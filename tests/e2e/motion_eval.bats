@@ -192,6 +192,7 @@ print("ok")' again.npz
   run -0 "$SVR_BIN/motion-eval" -q --benchmark --dataset xia.npz -n 1 --long-frames 64 --json xia.json
   run -0 jq -e '.test.clips == 56 and .table.sc_cm.count > 500 and (.table.nll.test | type) == "number"
     and .lines[0].style_recognition.total == 56' xia.json
-  # Each test clip restyled with itself comes back: the transfer itself loses nothing.
-  run -0 jq -e '.table.sc_cm.self.count == 56 and .table.sc_cm.self.mean < 0.01' xia.json
+  # Each test clip restyled with itself comes back: the transfer itself loses nothing, the
+  # low-pass filter on its poses a third of a millimetre.
+  run -0 jq -e '.table.sc_cm.self.count == 56 and .table.sc_cm.self.mean < 0.1' xia.json
 }
