@@ -68,17 +68,24 @@ assert m["positions"][:, :, 1].min() > -0.1, "below the floor"' path.json contro
 
 # footfix on generated motion: the feet of a generated walk creep while they stand; after
 # footfix a foot is planted in nearly every frame (real walks: 90%), the feet slide at under
-# 60% of the speed they did, and the motion shakes no more than a fifth more.
+# 60% of the speed they did, and the model's own poses (--smooth 0) shake no more than a
+# fifth more; the low-passed poses flow-sample writes by default, fixed, shake less than
+# the model's own.
 @test "footfix plants the feet of a generated walk" {
   need_jq
-  "$SVR_BIN/traj-draw-import" -q "$PATHS/walk.csv" | "$SVR_BIN/velocity-design" -q --style neutral --gait walk |
-    "$SVR_BIN/flow-sample" -q --seed 1 -o generated.npz
+  "$SVR_BIN/traj-draw-import" -q "$PATHS/walk.csv" | "$SVR_BIN/velocity-design" -q --style neutral --gait walk \
+    >control.json
+  "$SVR_BIN/flow-sample" -q --seed 1 --smooth 0 control.json -o generated.npz
+  "$SVR_BIN/flow-sample" -q --seed 1 control.json -o smoothed.npz
   "$SVR_BIN/footfix" -q generated.npz -o fixed.npz
-  run -0 "$SVR_BIN/motion-eval" -q --no-classifiers generated.npz fixed.npz
+  "$SVR_BIN/footfix" -q smoothed.npz -o smoothed_fixed.npz
+  run -0 "$SVR_BIN/motion-eval" -q --no-classifiers generated.npz fixed.npz smoothed.npz smoothed_fixed.npz
   echo "$output" | jq -c '.motions[] | {name, foot_sliding_cm_s, planted_share, jitter_m_s3}' >&3
-  jq -e '.motions as [$before, $after] | $after.planted_share >= 0.85 and
-    $after.planted_share > $before.planted_share and $after.foot_sliding_cm_s < 0.6 * $before.foot_sliding_cm_s and
-    $after.jitter_m_s3 < 1.2 * $before.jitter_m_s3' <<<"$output" || fail "footfix: $output"
+  jq -e '.motions as [$before, $after, $smooth, $smooth_after] |
+    ([[$before, $after], [$smooth, $smooth_after]] | all(.[1].planted_share >= 0.85 and
+      .[1].planted_share > .[0].planted_share and .[1].foot_sliding_cm_s < 0.6 * .[0].foot_sliding_cm_s)) and
+    $after.jitter_m_s3 < 1.2 * $before.jitter_m_s3 and $smooth_after.jitter_m_s3 < $before.jitter_m_s3' \
+    <<<"$output" || fail "footfix: $output"
 }
 
 # The issue's whole chain on real data: a generated walk and an imported Xia walk through
