@@ -21,6 +21,10 @@ int main(int argc, char** argv) {
   app.add_option("--soft-reach", fix.soft_reach,
                  "Metres short of a leg's full reach from which a pinned ankle is eased toward the hip (0: exact)")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--floor-height", fix.floor_height,
+                 "Metres above its standing height within which a foot next to a stance is on the floor and stands "
+                 "(0: off)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--hand-window", fix.hand_window, "Frames of the hands' filter window (odd; 1 = off)")
       ->capture_default_str()->check(CLI::Range(1, 99) & CLI::Validator([](std::string& value) {
         return std::stoi(value) % 2 ? std::string() : "the window must be odd, not " + value;

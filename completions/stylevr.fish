@@ -118,6 +118,7 @@ complete -c footfix -l contact-height -x -d 'Foot contact: highest height of a p
 complete -c footfix -l contact-hold-speed -x -d 'Foot contact: once planted, a foot joint stays in contact while slower than this, m/s (0: no hold)'
 complete -c footfix -l blend -x -d 'Frames over which a pinned foot eases in and out'
 complete -c footfix -l soft-reach -x -d 'Metres short of a leg\'s full reach from which a pinned ankle is eased toward the hip (0: exact)'
+complete -c footfix -l floor-height -x -d 'Metres above its standing height within which a foot next to a stance is on the floor and stands (0: off)'
 complete -c footfix -l hand-window -x -d 'Frames of the hands\' filter window (odd'
 
 complete -c motion-eval -s h -l help -d 'Print this help message and exit'

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -88,6 +89,34 @@ FrameFlags stream_contacts(const Motion& motion, const std::array<std::string, 4
     flags.col(k) = motion.contacts->flags.col(column);
   }
   return flags;
+}
+
+// A foot whose ankle or toe is on the floor (within `height` of its standing height, as
+// detect_contacts measures it) next to a stance is in that stance: a generated foot skims
+// the floor as it lands and lifts, still moving. Each stance grows, frame by frame, over
+// the frames next to it in which one of its joints is on the floor; those joints stand.
+void grow_stances(FrameFlags& flags, const Poses& points, double fps, double height) {
+  const FrameFlags low =
+      detect_contacts(points, fps, ContactOptions{.max_speed = std::numeric_limits<double>::infinity(),
+                                                  .max_height = height});
+  const Eigen::Index frames = flags.rows();
+  for (const Leg& leg : kLegs) {
+    const int ankle = leg.ankle_contact, toe = leg.toe_contact;
+    const auto planted = [&](Eigen::Index t) { return flags(t, ankle) || flags(t, toe); };
+    const auto on_floor = [&](Eigen::Index t) { return low(t, ankle) || low(t, toe); };
+    FrameFlags grown = flags;
+    const auto stand = [&](Eigen::Index u) {
+      grown(u, ankle) = low(u, ankle);
+      grown(u, toe) = low(u, toe);
+    };
+    for (Eigen::Index t = 0; t < frames; ++t) {
+      if (!planted(t)) continue;
+      for (Eigen::Index u = t - 1; u >= 0 && !planted(u) && on_floor(u); --u) stand(u);
+      for (Eigen::Index u = t + 1; u < frames && !planted(u) && on_floor(u); ++u) stand(u);
+    }
+    flags.col(ankle) = grown.col(ankle);
+    flags.col(toe) = grown.col(toe);
+  }
 }
 
 // Per frame, how far each leg's foot moves (frames x 6: left, right). Inside a stance
@@ -236,6 +265,7 @@ Motion footfix(const Motion& input, const Rig* rig, const FootfixOptions& option
   FrameFlags flags = options.detect ? FrameFlags() : stream_contacts(input, names);
   report.detected = flags.rows() == 0;
   if (report.detected) flags = detect_contacts(points, input.fps, options.contacts);
+  if (options.floor_height > 0) grow_stances(flags, points, input.fps, options.floor_height);
   report.sliding_before = foot_sliding(points, flags, input.fps, &report.contact_pairs);
 
   const Poses corrections = foot_corrections(points, flags, options.blend_frames, report.contact_runs);

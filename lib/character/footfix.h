@@ -36,6 +36,9 @@ struct FootfixOptions {
   // m: a pinned ankle within this of its leg's full reach is eased toward the hip (soft
   // inverse kinematics), so that the leg does not snap straight; 0: exact.
   double soft_reach = 0.02;
+  // m: a stance grows over the frames next to it in which the foot's ankle or toe is this
+  // near its standing height, on the floor (footfix.cpp grow_stances); 0: off.
+  double floor_height = kFloorHeight;
   int hand_window = 3;      // odd; 1 leaves the hands as they are
 };
 

@@ -16,7 +16,7 @@ struct QualityOptions {
   ContactOptions contacts;
   // Foot sliding: a foot joint this close (m) to its standing height is in contact whatever
   // its speed; a speed threshold would hide the very sliding being measured.
-  double sliding_height = 0.01;
+  double sliding_height = kFloorHeight;
 };
 
 struct MotionQuality {

@@ -20,6 +20,10 @@ struct ContactOptions {
   double body_share = 0.0;
 };
 
+// m: a foot joint this near its standing height is on the floor: motion-eval measures foot
+// sliding there, and footfix grows a stance over such frames.
+inline constexpr double kFloorHeight = 0.01;
+
 // Generated motion's contacts (synthesis/synthesis.h, footfix): its feet creep at 0.2 to
 // 0.6 m/s while they stand (more in a run) and swing at 2 to 4 m/s, so a stance is a run of
 // frames under 0.7 m/s around a moment under 0.3, each plus a fifth of the body's speed.

@@ -22,7 +22,9 @@ sliding() { jq -r ".metadata.footfix.sliding_$1_m_per_s" "$2"; }
 
 @test "a retargeted clip: sliding goes down, bone lengths and rotations stay right" {
   need_numpy
-  run --separate-stderr -0 footfix "$RIGGED" -o out.json
+  # Through the stream's stances alone (the synthetic feet move on along the floor between
+  # them, where --floor-height would grow the stances).
+  run --separate-stderr -0 footfix "$RIGGED" --floor-height 0 -o out.json
   [[ $stderr == "footfix: foot sliding "*" cm/s over "*" contact runs (the stream's contacts)"* ]] ||
     fail "log line: $stderr"
   # The ankles stand still; the toes turn about them as the synthetic feet turn while flat.

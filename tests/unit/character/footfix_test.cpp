@@ -20,10 +20,13 @@ Motion sliding_motion() {
   return motion;
 }
 
-// Pinned exactly, without the soft reach that eases a nearly straight leg.
+// Pinned exactly, without the soft reach that eases a nearly straight leg, through the
+// stance the stream gives (its foot slides on the floor all along: grown over the frames on
+// the floor, the stance would be the whole motion).
 FootfixOptions exact() {
   FootfixOptions options;
   options.soft_reach = 0.0;
+  options.floor_height = 0.0;
   return options;
 }
 
@@ -115,7 +118,7 @@ TEST(Footfix, SoftReachEasesOnlyWhatItCorrects) {
   // reach: eased toward the hip, a little short of its place, and nothing else moves.
   const Motion input = sliding_motion();
   FootfixReport soft_report, exact_report;
-  const Motion soft = footfix(input, nullptr, FootfixOptions{}, soft_report);
+  const Motion soft = footfix(input, nullptr, FootfixOptions{.floor_height = 0.0}, soft_report);
   const Motion pinned = footfix(input, nullptr, exact(), exact_report);
   EXPECT_LT(soft_report.sliding_after, 0.2 * soft_report.sliding_before);
   for (int t = 10; t < 30; ++t)
@@ -125,6 +128,38 @@ TEST(Footfix, SoftReachEasesOnlyWhatItCorrects) {
   for (const int t : {0, 2, 40, 49})
     for (const int k : {sk::kLeftLeg, sk::kLeftFoot, sk::kLeftToeBase, sk::kRightLeg, sk::kRightFoot, sk::kRightToeBase})
       EXPECT_EQ(test::joint_position(soft, t, k), test::joint_position(input, t, k)) << "frame " << t << " joint " << k;
+}
+
+TEST(Footfix, AStanceGrowsOverTheFramesOnTheFloorNextToIt) {
+  // The left foot stands in frames 10 to 29 by the stream; before and after, it moves on.
+  // Lifted above the floor from frame 35 on, and kept on it before frame 10.
+  Motion input = sliding_motion();
+  for (int t = 35; t < 50; ++t)
+    for (const int k : {sk::kLeftFoot, sk::kLeftToeBase}) input.positions(t, 3 * k + 1) += 0.05f;
+  FootfixReport report, off_report;
+  const Motion grown = footfix(input, nullptr, FootfixOptions{}, report);
+  const Motion off = footfix(input, nullptr, FootfixOptions{.floor_height = 0.0}, off_report);
+  const FrameFlags& flags = grown.contacts->flags;
+  const FrameFlags floor = detect_contacts(input.positions.cast<double>(), input.fps,
+                                           ContactOptions{.max_speed = 1e9, .max_height = kFloorHeight});
+  EXPECT_EQ(off.contacts->flags, input.contacts->flags);
+  for (int t = 0; t < 50; ++t) {
+    const bool stream = t >= 10 && t < 30;
+    const bool on_floor = floor(t, 0) || floor(t, 1);
+    if (stream) EXPECT_TRUE(flags(t, 0) && flags(t, 1)) << t;
+    // Grown only over frames on the floor, and never past the lifted foot.
+    if (!stream && (flags(t, 0) || flags(t, 1))) EXPECT_TRUE(on_floor) << t;
+    if (t >= 35) EXPECT_FALSE(flags(t, 0) || flags(t, 1)) << t;
+    EXPECT_FALSE(flags(t, 2) || flags(t, 3)) << t;  // the right foot has no stance to grow
+  }
+  EXPECT_TRUE(flags(0, 0) || flags(0, 1));  // on the floor all the way from the start
+  // The foot that slid on the floor before the stance stands there now.
+  double before = 0, after = 0;
+  for (int t = 1; t < 10; ++t) {
+    before += (test::joint_position(off, t, sk::kLeftFoot) - test::joint_position(off, t - 1, sk::kLeftFoot)).norm();
+    after += (test::joint_position(grown, t, sk::kLeftFoot) - test::joint_position(grown, t - 1, sk::kLeftFoot)).norm();
+  }
+  EXPECT_LT(after, 0.2 * before);
 }
 
 TEST(Footfix, HandFilterSmoothsJitter) {
