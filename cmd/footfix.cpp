@@ -25,6 +25,9 @@ int main(int argc, char** argv) {
                  "Metres above its standing height within which a foot next to a stance is on the floor and stands "
                  "(0: off)")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--knee-smoothing", fix.knee_smoothing_hz,
+                 "Cutoff of the low-pass filter on the knees' moves, Hz (0: none)")
+      ->type_name("HZ")->capture_default_str()->check(CLI::Range(0.0, 100.0));
   app.add_option("--hand-window", fix.hand_window, "Frames of the hands' filter window (odd; 1 = off)")
       ->capture_default_str()->check(CLI::Range(1, 99) & CLI::Validator([](std::string& value) {
         return std::stoi(value) % 2 ? std::string() : "the window must be odd, not " + value;

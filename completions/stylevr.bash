@@ -199,10 +199,11 @@ _stylevr_footfix() {
     --blend) return 0 ;;
     --soft-reach) return 0 ;;
     --floor-height) return 0 ;;
+    --knee-smoothing) return 0 ;;
     --hand-window) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --joint-map\ -q\ --quiet\ --detect\ --contact-speed\ --contact-height\ --contact-hold-speed\ --blend\ --soft-reach\ --floor-height\ --hand-window -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --joint-map\ -q\ --quiet\ --detect\ --contact-speed\ --contact-height\ --contact-hold-speed\ --blend\ --soft-reach\ --floor-height\ --knee-smoothing\ --hand-window -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"

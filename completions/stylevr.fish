@@ -119,6 +119,7 @@ complete -c footfix -l contact-hold-speed -x -d 'Foot contact: once planted, a f
 complete -c footfix -l blend -x -d 'Frames over which a pinned foot eases in and out'
 complete -c footfix -l soft-reach -x -d 'Metres short of a leg\'s full reach from which a pinned ankle is eased toward the hip (0: exact)'
 complete -c footfix -l floor-height -x -d 'Metres above its standing height within which a foot next to a stance is on the floor and stands (0: off)'
+complete -c footfix -l knee-smoothing -x -d 'Cutoff of the low-pass filter on the knees\' moves, Hz (0: none)'
 complete -c footfix -l hand-window -x -d 'Frames of the hands\' filter window (odd'
 
 complete -c motion-eval -s h -l help -d 'Print this help message and exit'

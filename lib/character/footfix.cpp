@@ -1,6 +1,8 @@
 #include "character/footfix.h"
+#include "kinematics/low_pass.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -168,11 +170,26 @@ struct LegSolution {
   Vector3d knee, ankle, toe;
   bool reached;
   double miss;  // m, from the ankle to its place
+  Vector3d place, ankle_target, toe_target;  // where the ankle was put, and the foot's places
 };
 // How far toward the toes a knee's bending direction leans at most (m, added to its offset
 // from the hip-ankle line; as far as the ankle is moved, up to this): enough to decide the
 // side of a nearly straight leg, and nothing where the leg is left as it is.
 constexpr double kKneeLean = 0.01;
+
+// The solution with its knee moved toward `knee` (kept at the thigh's length from the hip),
+// the shin and the foot turned toward their places from it.
+LegSolution with_knee(const Poses& points, Eigen::Index t, const Leg& leg, LegSolution solution, const Vector3d& knee) {
+  const Vector3d hip = point(points, t, leg.hip);
+  const double thigh = (point(points, t, leg.knee) - hip).norm();
+  const double shin = (point(points, t, leg.ankle) - point(points, t, leg.knee)).norm();
+  const double foot = (point(points, t, leg.toe) - point(points, t, leg.ankle)).norm();
+  solution.knee = hip + thigh * (knee - hip).normalized();
+  solution.ankle = solution.knee + shin * (solution.place - solution.knee).normalized();
+  solution.miss = (solution.ankle - solution.ankle_target).norm();
+  solution.toe = solution.ankle + foot * (solution.toe_target - solution.ankle).normalized();
+  return solution;
+}
 
 // The leg solved for the foot's places. Soft inverse kinematics, so that the leg does not
 // snap straight: past reach - soft (m) a distance d from the hip is eased to
@@ -199,11 +216,11 @@ LegSolution solve_leg(const Poses& points, Eigen::Index t, const Leg& leg, const
   const double lean = forward.norm() > 1e-9 ? std::min((ankle_target - ankle).norm(), kKneeLean) : 0.0;
   const Vector3d bend = (knee - hip) - (knee - hip).dot(line) * line + lean * forward.normalized();
   LegSolution solution;
+  solution.place = place;
+  solution.ankle_target = ankle_target;
+  solution.toe_target = toe_target;
   solution.knee = two_bone_ik(hip, knee, ankle, place, &solution.reached, &bend);
-  solution.ankle = solution.knee + (ankle - knee).norm() * (place - solution.knee).normalized();
-  solution.miss = (solution.ankle - ankle_target).norm();
-  solution.toe = solution.ankle + (toe - ankle).norm() * (toe_target - solution.ankle).normalized();
-  return solution;
+  return with_knee(points, t, leg, solution, solution.knee);
 }
 
 std::vector<bool> subtree(const std::vector<int>& parents, int top) {
@@ -277,13 +294,35 @@ Motion footfix(const Motion& input, const Rig* rig, const FootfixOptions& option
       knee_tree[side] = subtree(rig->skeleton.parents, rig->points[kLegs[side].knee].joint);
       ankle_tree[side] = subtree(rig->skeleton.parents, rig->points[kLegs[side].ankle].joint);
     }
+  std::vector<std::array<LegSolution, 2>> solutions(static_cast<size_t>(frames));
+  Poses knee_moves = Poses::Zero(frames, 6);
+  for (Eigen::Index t = 0; t < frames; ++t)
+    for (int side = 0; side < 2; ++side) {
+      const Leg& leg = kLegs[side];
+      const Vector3d correction = corrections.row(t).segment<3>(3 * side).transpose();
+      LegSolution& solution = solutions[size_t(t)][size_t(side)];
+      solution = solve_leg(points, t, leg, point(points, t, leg.ankle) + correction,
+                           point(points, t, leg.toe) + correction, options.soft_reach);
+      knee_moves.row(t).segment<3>(3 * side) = (solution.knee - point(points, t, leg.knee)).transpose();
+    }
+  // The knees' moves low-passed: near a straight leg, the knee's place is ill-conditioned
+  // (a millimetre more from hip to ankle moves it by a centimetre), and a pinned ankle
+  // makes the stream's small moves of the hip shake the knee.
+  if (options.knee_smoothing_hz > 0 && options.knee_smoothing_hz < input.fps / 2) {
+    knee_moves = low_pass(knee_moves, options.knee_smoothing_hz, input.fps);
+    for (Eigen::Index t = 0; t < frames; ++t)
+      for (int side = 0; side < 2; ++side) {
+        const Leg& leg = kLegs[side];
+        LegSolution& solution = solutions[size_t(t)][size_t(side)];
+        solution = with_knee(points, t, leg, solution,
+                             point(points, t, leg.knee) + knee_moves.row(t).segment<3>(3 * side).transpose());
+      }
+  }
   for (Eigen::Index t = 0; t < frames; ++t) {
     bool all_reached = true;
     for (int side = 0; side < 2; ++side) {
       const Leg& leg = kLegs[side];
-      const Vector3d correction = corrections.row(t).segment<3>(3 * side).transpose();
-      const LegSolution solution = solve_leg(points, t, leg, point(points, t, leg.ankle) + correction,
-                                             point(points, t, leg.toe) + correction, options.soft_reach);
+      const LegSolution& solution = solutions[size_t(t)][size_t(side)];
       all_reached = all_reached && solution.reached;
       report.largest_miss = std::max(report.largest_miss, solution.miss);
       if (!rig) {

@@ -3,7 +3,8 @@
 //
 // Feet (paper Algorithm 1, per foot). Contacts are the stream's own, or detected
 // (kinematics/contacts.h, kGeneratedContacts by default) when it has none or when asked. A
-// foot's stance is a run of frames in which its ankle or toe is in contact. Through a
+// foot's stance is a run of frames in which its ankle or toe is in contact, grown over the
+// frames next to it in which the ankle or toe is on the floor (`floor_height`). Through a
 // stance the foot is moved against the planted joint's drift (the ankle while it is in
 // contact, else the toe), so that the planted joint stays on one place, its average over
 // the stance, and the foot pivots on it as it rolls from heel to toe; at every frame the
@@ -12,7 +13,8 @@
 // solve_leg), and the foot keeps the stream's orientation. Over
 // `blend_frames` frames before and after a stance the stance's correction at that end
 // fades out by a raised cosine, added to where the foot is, so that nothing pops and the
-// swing keeps its own motion.
+// swing keeps its own motion. The knees' moves are low-passed over time
+// (`knee_smoothing_hz`), the shin and foot turned toward their places from the knee.
 //
 // Hands: the wrist relative to the elbow and the hand tip relative to the wrist are
 // filtered over time by a binomial (discrete Gaussian) window of `hand_window` frames,
@@ -39,6 +41,10 @@ struct FootfixOptions {
   // m: a stance grows over the frames next to it in which the foot's ankle or toe is this
   // near its standing height, on the floor (footfix.cpp grow_stances); 0: off.
   double floor_height = kFloorHeight;
+  // Hz: the knees' moves (from the stream's knee to the solved one) are low-passed
+  // (kinematics/low_pass.h), each ankle and toe then turned toward its place from its
+  // knee; 0, or half the frame rate or more: not filtered.
+  double knee_smoothing_hz = 4.0;
   int hand_window = 3;      // odd; 1 leaves the hands as they are
 };
 

@@ -7,12 +7,16 @@
 
 namespace svr {
 
+int low_pass_radius(double fps) {
+  return std::max(1, static_cast<int>(std::lround(kLowPassRadiusSeconds * fps)));
+}
+
 std::vector<double> low_pass_kernel(double cutoff_hz, double fps) {
   if (!(fps > 0) || !(cutoff_hz >= 0) || cutoff_hz >= fps / 2)
     throw UsageError("a low-pass cutoff must be from 0 to under half the frame rate (" +
                      std::to_string(fps / 2) + " Hz)");
   if (cutoff_hz == 0) return {1.0};
-  const int r = kLowPassRadius;
+  const int r = low_pass_radius(fps);
   const double f = cutoff_hz / fps;  // cycles per frame
   std::vector<double> kernel(2 * r + 1);
   double total = 0;

@@ -1,7 +1,7 @@
 // A zero-phase low-pass filter over frames, for generated motion's sampling noise.
 //
 // The kernel is a windowed sinc: cutoff f_c (Hz) at frame rate fps, 2 R + 1 taps (R =
-// kLowPassRadius frames), Blackman window, normalised to a gain of 1 at 0 Hz, symmetric,
+// low_pass_radius(fps), 0.2 s of frames), Blackman window, normalised to a gain of 1 at 0 Hz, symmetric,
 // so that the filter shifts nothing in time. At 30 fps and 8 Hz its gain is 1.00 at 2 Hz,
 // 0.98 at 4, 0.84 at 6, 0.50 at 8, 0.16 at 10 and 0.02 at 12 Hz.
 //
@@ -19,9 +19,12 @@
 
 namespace svr {
 
-inline constexpr int kLowPassRadius = 6;  // frames: 0.2 s at 30 fps
+inline constexpr double kLowPassRadiusSeconds = 0.2;
 
-// The 2 kLowPassRadius + 1 taps for a cutoff in (0, fps / 2); cutoff 0: the single tap 1.
+// R: the frames nearest to 0.2 s, at least 1 (6 at 30 fps).
+int low_pass_radius(double fps);
+
+// The 2 R + 1 taps for a cutoff in (0, fps / 2); cutoff 0: the single tap 1.
 std::vector<double> low_pass_kernel(double cutoff_hz, double fps);
 
 class FrameLowPass {
@@ -29,7 +32,7 @@ class FrameLowPass {
   // cutoff 0: every row comes out as it went in, at once.
   FrameLowPass(double cutoff_hz, double fps);
   // A row before the first one filtered (a warm-up frame): it is read, never output. Only
-  // before the first push; the last kLowPassRadius given count.
+  // before the first push; the last R given count.
   void history(const Eigen::RowVectorXd& row);
   // The next row; returns the rows made ready, in order.
   std::vector<Eigen::RowVectorXd> push(const Eigen::RowVectorXd& row);

@@ -173,7 +173,7 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
   std::vector<FrameLowPass> filters(size_t(takes), FrameLowPass(options.smoothing_hz, control.fps));
   for (int w = 0; w < warmup; ++w) {
     const Eigen::MatrixXf poses = step(w);
-    if (w + kLowPassRadius >= warmup && poses.allFinite())
+    if (w + low_pass_radius(control.fps) >= warmup && poses.allFinite())
       for (int k = 0; k < takes; ++k) filters[size_t(k)].history(poses.row(k).cast<double>());
   }
 

@@ -20,12 +20,13 @@ Motion sliding_motion() {
   return motion;
 }
 
-// Pinned exactly, without the soft reach that eases a nearly straight leg, through the
-// stance the stream gives (its foot slides on the floor all along: grown over the frames on
-// the floor, the stance would be the whole motion).
+// Pinned exactly, without the soft reach that eases a nearly straight leg or the filter on
+// the knees' moves, through the stance the stream gives (its foot slides on the floor all
+// along: grown over the frames on the floor, the stance would be the whole motion).
 FootfixOptions exact() {
   FootfixOptions options;
   options.soft_reach = 0.0;
+  options.knee_smoothing_hz = 0.0;
   options.floor_height = 0.0;
   return options;
 }
@@ -118,7 +119,8 @@ TEST(Footfix, SoftReachEasesOnlyWhatItCorrects) {
   // reach: eased toward the hip, a little short of its place, and nothing else moves.
   const Motion input = sliding_motion();
   FootfixReport soft_report, exact_report;
-  const Motion soft = footfix(input, nullptr, FootfixOptions{.floor_height = 0.0}, soft_report);
+  const Motion soft =
+      footfix(input, nullptr, FootfixOptions{.floor_height = 0.0, .knee_smoothing_hz = 0.0}, soft_report);
   const Motion pinned = footfix(input, nullptr, exact(), exact_report);
   EXPECT_LT(soft_report.sliding_after, 0.2 * soft_report.sliding_before);
   for (int t = 10; t < 30; ++t)
@@ -160,6 +162,38 @@ TEST(Footfix, AStanceGrowsOverTheFramesOnTheFloorNextToIt) {
     after += (test::joint_position(grown, t, sk::kLeftFoot) - test::joint_position(grown, t - 1, sk::kLeftFoot)).norm();
   }
   EXPECT_LT(after, 0.2 * before);
+}
+
+TEST(Footfix, TheKneesMovesAreLowPassed) {
+  // The hips shake a little while the left foot stands (frames 10 to 29): pinned exactly,
+  // the nearly straight leg's knee shakes more; low-passed, less, its ankle near its pin.
+  Motion input = sliding_motion();
+  for (int t = 0; t < 50; ++t)
+    for (int k = 0; k < sk::kNumJoints; ++k)
+      if (k != sk::kLeftFoot && k != sk::kLeftToeBase && k != sk::kLeftLeg)
+        input.positions(t, 3 * k + 1) += (t % 2 ? 0.004f : -0.004f);
+  FootfixOptions smooth = exact();
+  smooth.knee_smoothing_hz = FootfixOptions{}.knee_smoothing_hz;
+  FootfixReport report, exact_report;
+  const Motion smoothed = footfix(input, nullptr, smooth, report);
+  const Motion pinned = footfix(input, nullptr, exact(), exact_report);
+  const auto shake = [](const Motion& m) {
+    double sum = 0.0;
+    for (int t = 13; t < 27; ++t)
+      sum += (test::joint_position(m, t + 1, sk::kLeftLeg) - 2 * test::joint_position(m, t, sk::kLeftLeg) +
+              test::joint_position(m, t - 1, sk::kLeftLeg)).norm();
+    return sum;
+  };
+  EXPECT_LT(shake(smoothed), 0.7 * shake(pinned));
+  for (int t = 10; t < 30; ++t) {
+    EXPECT_LT((test::joint_position(smoothed, t, sk::kLeftFoot) - test::joint_position(pinned, t, sk::kLeftFoot)).norm(),
+              0.005) << t;
+    for (const int k : {sk::kLeftLeg, sk::kLeftFoot, sk::kLeftToeBase})
+      EXPECT_NEAR(bone(smoothed, t, k, sk::kParents[k]), bone(input, t, k, sk::kParents[k]), 1e-5);
+  }
+  // Beyond the blend and the filter's 0.2 s (frames 29 + 5 + 6), nothing moves.
+  for (int t = 41; t < 50; ++t)
+    EXPECT_EQ(test::joint_position(smoothed, t, sk::kLeftLeg), test::joint_position(input, t, sk::kLeftLeg)) << t;
 }
 
 TEST(Footfix, HandFilterSmoothsJitter) {

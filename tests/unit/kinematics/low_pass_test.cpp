@@ -10,6 +10,7 @@ namespace svr {
 namespace {
 
 constexpr double kFps = 30.0;
+const int kRadius = low_pass_radius(kFps);
 
 double gain(const std::vector<double>& kernel, double hz) {
   const int r = static_cast<int>(kernel.size() / 2);
@@ -26,14 +27,14 @@ Poses wave(int frames, double hz) {
 
 TEST(LowPass, KeepsTheGaitsFrequenciesAndCutsTheSamplingNoise) {
   const std::vector<double> kernel = low_pass_kernel(8, kFps);
-  ASSERT_EQ(kernel.size(), size_t(2 * kLowPassRadius + 1));
+  ASSERT_EQ(kernel.size(), size_t(2 * kRadius + 1));
   EXPECT_NEAR(gain(kernel, 0), 1.0, 1e-12);
   EXPECT_GT(gain(kernel, 2), 0.995);
   EXPECT_GT(gain(kernel, 4), 0.97);
   EXPECT_NEAR(gain(kernel, 8), 0.5, 0.02);
   EXPECT_LT(std::abs(gain(kernel, 12)), 0.03);
   EXPECT_LT(std::abs(gain(kernel, 15)), 0.01);
-  for (int k = 0; k < kLowPassRadius; ++k) EXPECT_DOUBLE_EQ(kernel[size_t(k)], kernel[kernel.size() - 1 - size_t(k)]);
+  for (int k = 0; k < kRadius; ++k) EXPECT_DOUBLE_EQ(kernel[size_t(k)], kernel[kernel.size() - 1 - size_t(k)]);
 }
 
 TEST(LowPass, ASteadyStraightMotionPassesUpToBothEnds) {
@@ -45,9 +46,9 @@ TEST(LowPass, ASteadyStraightMotionPassesUpToBothEnds) {
 TEST(LowPass, ASlowWavePassesAndAFastOneIsCut) {
   const Poses slow = wave(120, 1.5), fast = wave(120, 13);
   const Poses slow_out = low_pass(slow, 8, kFps), fast_out = low_pass(fast, 8, kFps);
-  const Eigen::Index inner = 120 - 4 * kLowPassRadius;
-  EXPECT_LT((slow_out - slow).middleRows(2 * kLowPassRadius, inner).cwiseAbs().maxCoeff(), 0.01);
-  EXPECT_LT(fast_out.col(0).segment(2 * kLowPassRadius, inner).cwiseAbs().maxCoeff(), 0.02);
+  const Eigen::Index inner = 120 - 4 * kRadius;
+  EXPECT_LT((slow_out - slow).middleRows(2 * kRadius, inner).cwiseAbs().maxCoeff(), 0.01);
+  EXPECT_LT(fast_out.col(0).segment(2 * kRadius, inner).cwiseAbs().maxCoeff(), 0.02);
   EXPECT_LT((fast_out.col(1) - fast.col(1)).cwiseAbs().maxCoeff(), 1e-12);  // the line stays
 }
 
@@ -59,11 +60,11 @@ TEST(LowPass, StreamingGivesTheWholeClipsRowsLateByTheRadius) {
   Eigen::Index out = 0;
   for (Eigen::Index t = 0; t < rows.rows(); ++t) {
     const std::vector<Eigen::RowVectorXd> ready = filter.push(rows.row(t));
-    ASSERT_EQ(long(ready.size()), t >= kLowPassRadius ? 1 : 0) << t;
+    ASSERT_EQ(long(ready.size()), t >= kRadius ? 1 : 0) << t;
     for (const Eigen::RowVectorXd& row : ready) EXPECT_EQ(row, whole.row(out++));
   }
   const std::vector<Eigen::RowVectorXd> rest = filter.finish();
-  ASSERT_EQ(long(rest.size()), kLowPassRadius);
+  ASSERT_EQ(long(rest.size()), kRadius);
   for (const Eigen::RowVectorXd& row : rest) EXPECT_EQ(row, whole.row(out++));
   EXPECT_THROW(filter.push(rows.row(0)), std::logic_error);
 }
@@ -73,7 +74,7 @@ TEST(LowPass, HistoryIsReadNotOutput) {
   const Poses with_history = low_pass(all.bottomRows(40), 8, kFps, all.topRows(20));
   const Poses whole = low_pass(all, 8, kFps);
   ASSERT_EQ(with_history.rows(), 40);
-  // Only the last kLowPassRadius history rows are read: the same as filtering it all.
+  // Only the last kRadius history rows are read: the same as filtering it all.
   EXPECT_LT((with_history - whole.bottomRows(40)).cwiseAbs().maxCoeff(), 1e-12);
   // Without it the start is mirrored instead, and differs.
   EXPECT_GT((low_pass(all.bottomRows(40), 8, kFps) - whole.bottomRows(40)).cwiseAbs().maxCoeff(), 1e-3);
@@ -95,6 +96,23 @@ TEST(LowPass, CutoffZeroPassesEveryRowAtOnce) {
   FrameLowPass filter(0, kFps);
   EXPECT_EQ(filter.push(rows.row(0)).size(), 1u);
   EXPECT_EQ(low_pass(rows, 0, kFps), rows);
+}
+
+TEST(LowPass, TheKernelSpansAFifthOfASecond) {
+  EXPECT_EQ(kRadius, 6);
+  EXPECT_EQ(low_pass_radius(120), 24);
+  EXPECT_EQ(low_pass_radius(2), 1);
+  // At 120 fps the same cutoff keeps the same gains.
+  const std::vector<double> kernel = low_pass_kernel(8, 120);
+  const int r = static_cast<int>(kernel.size() / 2);
+  const auto gain = [&](double hz) {
+    double sum = 0;
+    for (int k = -r; k <= r; ++k) sum += kernel[size_t(k + r)] * std::cos(2 * M_PI * hz / 120 * k);
+    return sum;
+  };
+  EXPECT_GT(gain(4), 0.96);
+  EXPECT_NEAR(gain(8), 0.5, 0.02);
+  EXPECT_LT(std::abs(gain(12)), 0.04);
 }
 
 TEST(LowPass, RejectsACutoffAtOrAboveHalfTheFrameRate) {
