@@ -1,5 +1,4 @@
 #include "character/footfix.h"
-#include "kinematics/low_pass.h"
 
 #include <algorithm>
 #include <array>
@@ -11,6 +10,7 @@
 #include "character/two_bone_ik.h"
 #include "core/conventions.h"
 #include "core/error.h"
+#include "kinematics/low_pass.h"
 
 namespace svr {
 
