@@ -50,7 +50,7 @@ assert m["positions"][:, :, 1].min() > -0.1, "below the floor"' path.json contro
   done
 }
 
-@test "real data: generated walks keep bone lengths within 6% and jitter within 3 times the data's" {
+@test "real data: generated walks keep bone lengths within 6% and jitter within 1.5 times the data's" {
   need_xia
   need_jq
   for style in angry childlike depressed neutral old proud sexy strutting; do
@@ -63,7 +63,7 @@ assert m["positions"][:, :, 1].min() > -0.1, "below the floor"' path.json contro
   run -0 jq -s -c '{bones: (map(.motions[0].bone_deviation_percent) | add / length),
                     jitter_ratio: (map(.motions[0].jitter_ratio) | add / length)}' eval_*.json
   echo "$output" >&3
-  run -0 jq -e '.bones < 6 and .jitter_ratio < 3' <<<"$output"
+  run -0 jq -e '.bones < 6 and .jitter_ratio < 1.5' <<<"$output"
 }
 
 # footfix on generated motion: the feet of a generated walk creep while they stand; after
