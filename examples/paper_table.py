@@ -88,10 +88,12 @@ lines.append("Made by `make -C examples paper-table` on %s, %s%s. motion-eval(1)
              "measure." % (machine(), now.strftime("%Y-%m-%d %H:%M UTC"), elapsed))
 lines.append("")
 source = args.dataset_source or first["dataset"]
+smoothing = first["options"].get("smoothing_hz", 0)
 lines.append("Test clips: the test split of `%s` (%d clips, %d frames at 30 fps; for the Xia data the "
              "official split, `aberman_test_files.txt`). Generation and transfer at temperature %g, "
-             "%d takes per test control, seed %d." % (
+             "%s, %d takes per test control, seed %d." % (
                  source, first["test"]["clips"], first["test"]["frames"], first["options"]["temperature"],
+                 "their poses low-passed at %g Hz" % smoothing if smoothing else "not low-passed",
                  first["options"]["takes"], first["options"]["seed"]))
 ablations = [NAMES.get(name, name) for name, _, _ in models[1:] if not name.startswith("FlowSMM")]
 
