@@ -205,7 +205,11 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
     if (!poses.allFinite()) throw InputError("generation failed: non-finite pose at frame " + std::to_string(t));
     for (int k = 0; k < takes; ++k) emit_all(k, filters[size_t(k)].push(poses.row(k).cast<double>()));
   }
-  for (int k = 0; k < takes; ++k) emit_all(k, filters[size_t(k)].finish());
+  // The filters' last frames, frame by frame, each in take order as before.
+  std::vector<std::vector<Eigen::RowVectorXd>> rest;
+  for (FrameLowPass& filter : filters) rest.push_back(filter.finish());
+  for (size_t i = 0; i < rest.front().size(); ++i)
+    for (int k = 0; k < takes; ++k) emit(emitted[size_t(k)]++, k, rest[size_t(k)][i]);
   std::vector<Motion> out;
   for (size_t k = 0; k < local.size(); ++k) {
     Motion motion = to_world_motion(local[k], root, control.fps);

@@ -128,6 +128,22 @@ print("ok")' whole.json lines.jsonl
   assert_usage_line "--stream" "standard output"
 }
 
+@test "--stream with --count: frame by frame, each frame's takes in order, the takes' own poses" {
+  need_numpy
+  run -0 sample "$CONTROL" --seed 6 -n 2 -o take-%d.json
+  "$SVR_BIN/flow-sample" -m "$TINY" "$CONTROL" --seed 6 -n 2 --stream >lines.jsonl
+  run -0 py '
+lines = [json.loads(line) for line in open(sys.argv[1])]
+takes = [np.array(json.load(open(f))["positions"]) for f in sys.argv[2:]]
+order = [(l["metadata"]["flow-sample"]["frame"], l["metadata"]["flow-sample"]["take"]) for l in lines]
+assert order == [(t, k) for t in range(len(takes[0])) for k in (1, 2)], order[-14:]
+for k, take in enumerate(takes):
+    streamed = np.array([l["positions"][0] for l in lines if l["metadata"]["flow-sample"]["take"] == k + 1])
+    assert np.abs(streamed - take).max() < 1e-5
+print("ok")' lines.jsonl take-1.json take-2.json
+  assert_output ok
+}
+
 @test "--style overrides the control's labels; an unknown style lists the model's" {
   run -0 sample "$CONTROL" --style proud -o proud.json
   run -0 jq -e '.labels.style.names[.labels.style.index[0]] == "proud"' proud.json
