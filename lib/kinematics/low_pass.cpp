@@ -44,8 +44,9 @@ void FrameLowPass::history(const Eigen::RowVectorXd& row) {
 Eigen::RowVectorXd FrameLowPass::value(long index) const {
   const long newest = first_ + long(rows_.size()) - 1;
   if (earliest_ == newest) return at(newest);
-  // Mirrored through the end row, again through the other end for a clip shorter than the
-  // kernel (a line stays that line); only after finish() does an output reach past the newest.
+  // Mirrored through the end row, again through the other end for a clip shorter than
+  // the kernel (a line stays that line); only after finish() does an output reach past
+  // the newest row.
   if (index < earliest_) return 2 * at(earliest_) - value(2 * earliest_ - index);
   if (index > newest) return 2 * at(newest) - value(2 * newest - index);
   return at(index);

@@ -1,15 +1,16 @@
 // A zero-phase low-pass filter over frames, for generated motion's sampling noise.
 //
 // The kernel is a windowed sinc: cutoff f_c (Hz) at frame rate fps, 2 R + 1 taps (R =
-// low_pass_radius(fps), 0.2 s of frames), Blackman window, normalised to a gain of 1 at 0 Hz, symmetric,
-// so that the filter shifts nothing in time. At 30 fps and 8 Hz its gain is 1.00 at 2 Hz,
-// 0.98 at 4, 0.84 at 6, 0.50 at 8, 0.16 at 10 and 0.02 at 12 Hz.
+// low_pass_radius(fps), 0.2 s of frames), Blackman window, normalised to a gain of 1 at
+// 0 Hz, symmetric, so that the filter shifts nothing in time. At 30 fps and 8 Hz its gain
+// is 1.00 at 2 Hz, 0.98 at 4, 0.84 at 6, 0.50 at 8, 0.16 at 10 and 0.02 at 12 Hz.
 //
 // It runs as frames come (FrameLowPass): output row t is ready once row t + R is in, so a
 // stream is R frames late. Beyond the first row given (history or not) and beyond the
 // last, the rows are mirrored through the end row (2 v_0 - v_k), which keeps a steady,
 // straight motion as it is up to the ends (a clip shorter than the kernel is mirrored
-// again at its other end). Filtering a whole clip (low_pass) gives the same bytes as streaming it.
+// again at its other end). Filtering a whole clip (low_pass) gives the same bytes as
+// streaming it.
 #pragma once
 
 #include <deque>
