@@ -11,7 +11,7 @@ OUT  ?= out
 
 XIA := $(DATA)/mocap_xia
 
-.PHONY: demo default-model remeasure speeds ablations ablations-more classifiers paper-table clean
+.PHONY: demo default-model remeasure speeds ablations ablations-more drawn-paths classifiers paper-table clean
 demo: | $(OUT)
 ifneq ($(wildcard $(XIA)/proud_01_000.bvh),)
 	$(BIN)/bvh-import $(XIA)/proud_01_000.bvh -o $(OUT)/proud_walk.json
@@ -88,6 +88,23 @@ CLASSIFIERS ?= models/default.classifiers.npz
 $(EVAL_DATASET): | $(OUT)
 	@test -d $(EVAL_CLIPS) || { echo "$(EVAL_CLIPS) not found: give EVAL_CLIPS=FOLDER of BVH clips" >&2; exit 1; }
 	$(BIN)/bvh-import -q --dataset $(EVAL_CLIPS) $(EVAL_IMPORT) -o $@
+
+# Generation along the drawn paths of paths/ by the model FLOWSMM (below), in each style of
+# DRAWN_STYLES (the default model's), walked and run, with seeds 1 and 2, into OUT/drawn/;
+# then motion-eval's reports of the walks and of the runs, with recognition by CLASSIFIERS:
+# OUT/drawn-walks.json and OUT/drawn-runs.json (the README's figures along drawn paths).
+# Under a minute.
+DRAWN := paths/figure-eight.svg paths/walk.csv paths/square.json paths/controller.vrlog
+DRAWN_STYLES ?= angry childlike depressed neutral old proud sexy strutting
+drawn-paths: | $(OUT)
+	mkdir -p $(OUT)/drawn
+	for path in $(DRAWN); do for style in $(DRAWN_STYLES); do for gait in walk run; do for seed in 1 2; do \
+	  $(BIN)/traj-draw-import -q $$path | $(BIN)/velocity-design -q --style $$style --gait $$gait \
+	    | $(BIN)/flow-sample -q -m $(FLOWSMM) --seed $$seed \
+	      -o $(OUT)/drawn/$$(basename $$path)-$$style-$$gait-$$seed.npz || exit 1; \
+	done; done; done; done
+	$(foreach g,walk run,$(BIN)/motion-eval -q -m $(FLOWSMM) --classifiers $(CLASSIFIERS) \
+	  --json $(OUT)/drawn-$(g)s.json $(OUT)/drawn/*-$(g)-*.npz &&) true
 
 # The style and content classifiers committed in models/, trained on the training clips
 # (seconds). Their accuracies on the test clips are in the file and printed.

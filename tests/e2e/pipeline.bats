@@ -88,6 +88,23 @@ assert m["positions"][:, :, 1].min() > -0.1, "below the floor"' path.json contro
     <<<"$output" || fail "footfix: $output"
 }
 
+# make -C examples drawn-paths (the README's figures along drawn paths): every example path
+# in every style, walked and run, two seeds; the walks are recognised as walks.
+@test "make drawn-paths: every example path in every style, walked and run, with motion-eval's reports" {
+  need_jq
+  command -v make >/dev/null || skip "make not found"
+  run -0 make -s -C "$E2E_DIR/../../examples" drawn-paths BIN="$SVR_BIN" OUT="$T/out"
+  [[ $(ls out/drawn/*.npz | wc -l) -eq 128 ]] || fail "not 128 motions: $(ls out/drawn)"
+  for gait in walk run; do
+    jq -e '.motions | length == 64' "out/drawn-${gait}s.json" >/dev/null || fail "not 64 $gait motions"
+    jq -e '.all.style_recognition.total == 64 and .all.content_recognition.total == 64' \
+      "out/drawn-${gait}s.json" >/dev/null || fail "the $gait report has no recognition"
+  done
+  jq -c '.all | {motions, style_recognition, content_recognition}' out/drawn-walks.json out/drawn-runs.json >&3
+  jq -e '.all.content_recognition.right >= 58' out/drawn-walks.json >/dev/null ||
+    fail "fewer than 58 of the 64 walks recognised as walks"
+}
+
 # The issue's whole chain on real data: a generated walk and an imported Xia walk through
 # retarget | footfix | export-gltf give GLB files that the Khronos validator passes and
 # three.js plays with the motion's duration and the avatar's joints, with the feet
