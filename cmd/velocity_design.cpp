@@ -92,12 +92,20 @@ int main(int argc, char** argv) {
     } catch (const InputError& e) {
       throw e.located(tool.input_name());
     }
+    auto rounded = [](double v) { return nlohmann::json(std::round(v * 100) / 100).dump(); };
     if (timed.extended) {
       const auto last = std::find_if(timed.segments.rbegin(), timed.segments.rend(),
                                      [](const TimedSegment& s) { return s.plan.gait != Gait::idle; });
       tool.log("the last moving segment, '" + plan::format({last->plan}) + "', goes on to the path's end (" +
-               nlohmann::json(std::round(last->end * 100) / 100).dump() + " m, " +
-               nlohmann::json(std::round((last->end_time - last->start_time) * 100) / 100).dump() + " s)");
+               rounded(last->end) + " m, " + rounded(last->end_time - last->start_time) + " s)");
+    }
+    // What each moving segment averages against its speed: bends, starts and stops slow it.
+    for (const TimedSegment& s : timed.segments) {
+      const double metres = s.end - s.start, seconds = s.end_time - s.start_time;
+      if (s.plan.gait != Gait::idle && seconds > 0)
+        tool.log("'" + plan::format({s.plan}) + "' (" + s.style + "): " + rounded(metres) + " m in " +
+                 rounded(seconds) + " s, " + rounded(metres / seconds) + " m/s on average, its speed " +
+                 rounded(s.speed) + " m/s");
     }
     nlohmann::ordered_json report = {{"speeds", speeds_path},
                                      {"plan", plan::format(plan)},

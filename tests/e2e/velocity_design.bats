@@ -133,6 +133,22 @@ print("ok")' control.json "$E2E_DIR/../../examples/models/default.speeds.json"
   assert_output ok
 }
 
+@test "a log line gives each moving segment's length, duration and average speed beside its speed" {
+  need_jq
+  run --separate-stderr vd "$CORNER" --style neutral --plan walk:3m,run -o control.json
+  echo "$stderr" >&3
+  [[ $stderr == *"'walk:3m' (neutral): 3.0 m in "*"'run:rest' (neutral): 7.0 m in "* ]] || fail "segments: $stderr"
+  # The figures are the control's own (its metadata), rounded to 0.01.
+  jq -r '.metadata["velocity-design"].segments[] | def r: . * 100 | round / 100 | tostring;
+    (.end - .start) as $m | (.end_time - .start_time) as $s |
+    "m in " + ($s | r) + " s, " + ($m / $s | r) + " m/s on average, its speed " + (.speed | r) + " m/s"' \
+    control.json >expected.txt
+  [[ $(wc -l <expected.txt) -eq 2 ]] || fail "not two segments: $(cat expected.txt)"
+  while read -r line; do
+    [[ $stderr == *"$line"* ]] || fail "no '$line' in the log: $stderr"
+  done <expected.txt
+}
+
 @test "--build-dictionary measures the Xia training split as the committed default" {
   need_xia
   "$SVR_BIN/bvh-import" -q --dataset "$XIA" -o xia-dataset.npz
