@@ -92,6 +92,17 @@ int main(int argc, char** argv) {
     } catch (const InputError& e) {
       throw e.located(tool.input_name());
     }
+    nlohmann::ordered_json report = {{"speeds", speeds_path},
+                                     {"plan", plan::format(plan)},
+                                     {"style", design.style},
+                                     {"speed_scale", design.speed_scale},
+                                     {"speed_variation", design.speed_variation},
+                                     {"seed", design.seed}};
+    report.update(describe(timed));
+    nlohmann::ordered_json metadata = path.metadata;
+    metadata["velocity-design"] = report;
+    tool.write_motion(to_control_stream(timed, metadata));
+    // Once the stream is written, so that a failure is the one line on standard error.
     auto rounded = [](double v) { return nlohmann::json(std::round(v * 100) / 100).dump(); };
     if (timed.extended) {
       const auto last = std::find_if(timed.segments.rbegin(), timed.segments.rend(),
@@ -107,15 +118,5 @@ int main(int argc, char** argv) {
                  rounded(seconds) + " s, " + rounded(metres / seconds) + " m/s on average, its speed " +
                  rounded(s.speed) + " m/s");
     }
-    nlohmann::ordered_json report = {{"speeds", speeds_path},
-                                     {"plan", plan::format(plan)},
-                                     {"style", design.style},
-                                     {"speed_scale", design.speed_scale},
-                                     {"speed_variation", design.speed_variation},
-                                     {"seed", design.seed}};
-    report.update(describe(timed));
-    nlohmann::ordered_json metadata = path.metadata;
-    metadata["velocity-design"] = report;
-    tool.write_motion(to_control_stream(timed, metadata));
   });
 }
