@@ -139,6 +139,23 @@ MotionReport evaluate_motions(const std::vector<Motion>& motions, const std::vec
   return report;
 }
 
+namespace {
+
+// For each recognition target, how many of the motions with an intended label were
+// recognised as it, and how many have one.
+std::map<std::string, std::pair<long, long>> recognition_counts(const MotionReport& report) {
+  std::map<std::string, std::pair<long, long>> counts;
+  for (const MotionItem& item : report.items)
+    for (const auto& r : item.recognised)
+      if (!r.intended.empty()) {
+        counts[r.target].first += r.intended == r.recognised;
+        counts[r.target].second += 1;
+      }
+  return counts;
+}
+
+}  // namespace
+
 Json report_json(const MotionReport& report) {
   const double reference_jitter = report.reference ? report.reference->quality.jitter : NAN;
   auto item_json = [&](const MotionItem& item) {
@@ -160,14 +177,7 @@ Json report_json(const MotionReport& report) {
   out["motions"] = items;
   Json all = quality_json(report.all.quality, reference_jitter);
   all["motions"] = report.items.size();
-  std::map<std::string, std::pair<long, long>> rates;  // target -> (right, with a label)
-  for (const MotionItem& item : report.items)
-    for (const auto& r : item.recognised)
-      if (!r.intended.empty()) {
-        rates[r.target].first += r.intended == r.recognised;
-        rates[r.target].second += 1;
-      }
-  for (const auto& [target, counts] : rates)
+  for (const auto& [target, counts] : recognition_counts(report))
     all[target + "_recognition"] = {{"rate", number(double(counts.first) / double(counts.second))},
                                     {"right", counts.first}, {"total", counts.second}};
   if (std::isfinite(report.diversity)) all["diversity_cm"] = report.diversity;
@@ -191,7 +201,16 @@ std::string report_table(const MotionReport& report) {
     return line + "\n";
   };
   for (const MotionItem& item : report.items) out += row(item);
-  if (report.items.size() > 1) out += row(report.all);
+  if (report.items.size() > 1) {
+    out += row(report.all);
+    out.pop_back();  // the all row's recognition: right of intended, per target in the rows' order
+    const auto counts = recognition_counts(report);
+    for (const auto& r : report.items.front().recognised)
+      if (const auto it = counts.find(r.target); it != counts.end())
+        out += " " + r.target + " " + std::to_string(it->second.first) + " of " + std::to_string(it->second.second) +
+               " right";
+    out += "\n";
+  }
   if (report.reference) out += row(*report.reference);
   out += "bones against " +
          std::string(report.bone_reference == "reference" ? "the reference's median lengths" : "each motion's own median lengths");

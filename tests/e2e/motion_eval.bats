@@ -39,6 +39,8 @@ evaluate() { "$SVR_BIN/motion-eval" --classifiers "$CLASSIFIERS" "$@"; }
     and ([.motions[] | .foot_sliding_cm_s, .jitter_m_s3, .planted_share] | all(. >= 0))' report.json
   [[ $stderr == *"sliding"*"bones"*"jitter"* ]] || fail "no table on stderr: $stderr"
   [[ $stderr == *"style old"*"(right)"* ]] || fail "the table does not say the recognised style: $stderr"
+  [[ $(grep '^all ' <<<"$stderr") == *"style 2 of 2 right content 2 of 2 right" ]] ||
+    fail "the all row does not count the recognised labels: $stderr"
 }
 
 @test "--table prints the table on stdout, --json writes the report to a file, -q silences stderr" {
