@@ -50,7 +50,8 @@ set(SVR_UNIT_TESTS
   unit/formats/classifier_file_test.cpp
   unit/evaluation/quality_test.cpp
   unit/evaluation/clustering_test.cpp
-  unit/evaluation/benchmark_test.cpp)
+  unit/evaluation/benchmark_test.cpp
+  unit/evaluation/report_test.cpp)
 
 add_executable(unit_tests ${SVR_UNIT_TESTS})
 target_link_libraries(unit_tests PRIVATE svr_evaluation TinyGLTF::TinyGLTF GTest::gtest_main ZLIB::ZLIB)
