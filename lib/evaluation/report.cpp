@@ -106,6 +106,19 @@ MotionItem measure(const Motion& motion, const std::string& name, const std::vec
   return item;
 }
 
+// For each recognition target, how many of the motions with an intended label were
+// recognised as it, and how many have one.
+std::map<std::string, std::pair<long, long>> recognition_counts(const MotionReport& report) {
+  std::map<std::string, std::pair<long, long>> counts;
+  for (const MotionItem& item : report.items)
+    for (const auto& r : item.recognised)
+      if (!r.intended.empty()) {
+        counts[r.target].first += r.intended == r.recognised;
+        counts[r.target].second += 1;
+      }
+  return counts;
+}
+
 }  // namespace
 
 MotionReport evaluate_motions(const std::vector<Motion>& motions, const std::vector<std::string>& names,
@@ -138,23 +151,6 @@ MotionReport evaluate_motions(const std::vector<Motion>& motions, const std::vec
   }
   return report;
 }
-
-namespace {
-
-// For each recognition target, how many of the motions with an intended label were
-// recognised as it, and how many have one.
-std::map<std::string, std::pair<long, long>> recognition_counts(const MotionReport& report) {
-  std::map<std::string, std::pair<long, long>> counts;
-  for (const MotionItem& item : report.items)
-    for (const auto& r : item.recognised)
-      if (!r.intended.empty()) {
-        counts[r.target].first += r.intended == r.recognised;
-        counts[r.target].second += 1;
-      }
-  return counts;
-}
-
-}  // namespace
 
 Json report_json(const MotionReport& report) {
   const double reference_jitter = report.reference ? report.reference->quality.jitter : NAN;
@@ -192,9 +188,9 @@ std::string report_table(const MotionReport& report) {
   for (const MotionItem& item : report.items) width = std::max(width, item.name.size() + 2);
   std::string out = pad("motion", width, true) + pad("frames", 7) + kQualityHeader + "  recognised\n";
   out += pad("", width + 7) + kQualityUnits + "\n";
-  auto row = [&](const MotionItem& item) {
+  auto row = [&](const MotionItem& item, const std::string& recognition = "") {
     std::string line = pad(item.name, width, true) + pad(std::to_string(item.quality.frames), 7) +
-                       quality_cells(item.quality, reference_jitter) + " ";
+                       quality_cells(item.quality, reference_jitter) + " " + recognition;
     for (const auto& r : item.recognised)
       line += " " + r.target + " " + r.recognised + format(" %.0f%%", 100 * r.probability) +
               (r.intended.empty() ? "" : r.intended == r.recognised ? " (right)" : " (wanted " + r.intended + ")");
@@ -202,14 +198,14 @@ std::string report_table(const MotionReport& report) {
   };
   for (const MotionItem& item : report.items) out += row(item);
   if (report.items.size() > 1) {
-    out += row(report.all);
-    out.pop_back();  // the all row's recognition: right of intended, per target in the rows' order
+    // The all row's recognition: right of intended, per target in the rows' order.
     const auto counts = recognition_counts(report);
+    std::string recognition;
     for (const auto& r : report.items.front().recognised)
       if (const auto it = counts.find(r.target); it != counts.end())
-        out += " " + r.target + " " + std::to_string(it->second.first) + " of " + std::to_string(it->second.second) +
-               " right";
-    out += "\n";
+        recognition += " " + r.target + " " + std::to_string(it->second.first) + " of " +
+                       std::to_string(it->second.second) + " right";
+    out += row(report.all, recognition);
   }
   if (report.reference) out += row(*report.reference);
   out += "bones against " +
