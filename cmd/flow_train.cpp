@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
                  cli::Takes{.input = true, .output = true, .format = false, .seed = true});
   SessionOptions session;
   std::string latent = "student-t-mixture";
-  bool single_actnorm = false, global_attention = false, no_linear_step = false, no_gait_clock = false;
+  bool single_actnorm = false, content_actnorm = false, global_attention = false, no_linear_step = false, no_gait_clock = false;
   CLI::App& app = tool.app;
   app.add_option("dataset", tool.options.input, "Dataset file (NPZ)")->excludes(app.get_option("--input"));
   app.add_option("--preset", session.preset, "Architecture: default, paper or tiny")
@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   app.add_option("--latent", latent, "Latent: student-t-mixture, gaussian-mixture or gaussian")
       ->check(CLI::IsMember({"student-t-mixture", "gaussian-mixture", "gaussian"}))->capture_default_str();
   app.add_flag("--single-actnorm", single_actnorm, "One actnorm for all styles (ablation)");
+  app.add_flag("--content-actnorm", content_actnorm, "One actnorm per style and content, not per style")
+      ->excludes("--single-actnorm");
   app.add_flag("--global-attention", global_attention, "Attention over the whole window (ablation)");
   app.add_flag("--no-linear-step", no_linear_step, "Without the linear-Gaussian first step (ablation)");
   app.add_flag("--no-gait-clock", no_gait_clock,
@@ -50,6 +52,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(cli::number_in(0, 10));
   app.add_option("--rollout", train.rollout, "Train under the model's own continuation of each window, its latents the real frames' plus noise of this standard deviation (0: the data's contexts)")
       ->capture_default_str()->check(cli::number_in(0, 10));
+  app.add_option("--free-rollout", train.free_rollout,
+                 "Share of the windows rolled out from latents drawn from their style's component, as generation draws them")
+      ->capture_default_str()->check(cli::number_in(0, 1));
   app.add_option("--content-balance", train.content_balance,
                  "Draw a window of a content with n training windows in proportion to n^-B: 0 every window alike, 1 every content alike")
       ->capture_default_str()->check(cli::number_in(0, 1));
@@ -82,6 +87,7 @@ int main(int argc, char** argv) {
     session.config = preset(session.preset);
     session.config.latent = latent_from_name(latent);
     session.config.multi_actnorm = !single_actnorm;
+    session.config.content_actnorm = content_actnorm;
     session.config.local_attention = !global_attention;
     session.config.linear_step = !no_linear_step;
     session.config.gait_clock = !no_gait_clock;

@@ -46,6 +46,7 @@ Json config_to_json(const FlowConfig& c) {
           {"latent", latent_name(c.latent)},
           {"degrees_of_freedom", c.degrees_of_freedom},
           {"multi_actnorm", c.multi_actnorm},
+          {"content_actnorm", c.content_actnorm},
           {"local_attention", c.local_attention},
           {"linear_step", c.linear_step},
           {"seed", c.seed}};
@@ -70,6 +71,7 @@ FlowConfig config_from_json(const Json& j, const std::string& where) {
     c.latent = latent_from_name(j.at("latent").get<std::string>());
     c.degrees_of_freedom = j.at("degrees_of_freedom");
     c.multi_actnorm = j.at("multi_actnorm");
+    c.content_actnorm = j.value("content_actnorm", false);  // files before it have none
     c.local_attention = j.at("local_attention");
     c.linear_step = j.at("linear_step");
     c.seed = j.at("seed");

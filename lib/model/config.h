@@ -10,7 +10,8 @@
 //                      autoregressive model, fitted in closed form at initialisation, so
 //                      the flow starts from that baseline (not in the paper)
 //   K times:
-//     actnorm          y = (x + b[s]) * exp(l[s]), one (b, l) per style class s
+//     actnorm          y = (x + b[s]) * exp(l[s]), one (b, l) per style class s (or per
+//                      (style, content) pair)
 //     1x1 linear       y = x W, W = P L U (Glow's LU form)
 //     affine coupling  hi' = (hi + shift) * exp(scale_bound * tanh(raw / scale_bound)),
 //                      (shift, raw) from a transformer over the frames' tokens
@@ -51,6 +52,9 @@ struct FlowConfig {
   LatentKind latent = LatentKind::student_t_mixture;
   float degrees_of_freedom = 50.0f;  // nu of the Student's t components
   bool multi_actnorm = true;   // false: one actnorm for every style (ablation)
+  // With multi_actnorm: one actnorm per (style, content) pair, the content read from the
+  // frame's content one-hot, instead of one per style.
+  bool content_actnorm = false;
   bool local_attention = true; // false: causal attention over the whole window (ablation)
   bool linear_step = true;
   std::uint64_t seed = 1;      // initialisation and latent means
@@ -66,6 +70,8 @@ struct FlowConfig {
   int displacement_column(int k) const { return context_frames * pose_size + k * displacement_size; }
   int style_column(int s) const { return displacement_column(context_frames + 1) + s; }
   int content_column(int c) const { return style_column(num_styles) + c; }
+  // Classes of the actnorms: one, one per style, or one per (style, content) pair.
+  int actnorm_classes() const { return multi_actnorm ? num_styles * (content_actnorm ? num_contents : 1) : 1; }
   // Throws UsageError when the sizes do not fit together.
   void validate() const;
 };

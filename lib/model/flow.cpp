@@ -16,7 +16,7 @@ Flow::Flow(const FlowConfig& config) : config_(config) {
     const std::string at = "steps." + std::to_string(k);
     Step step;
     step.actnorm = std::make_unique<ActNorm>(parameters_, at + ".actnorm", config.pose_size,
-                                             config.multi_actnorm ? config.num_styles : 1);
+                                             config.actnorm_classes());
     step.linear = std::make_unique<InvertibleLinear>(parameters_, at + ".linear", config.pose_size,
                                                      config.seed * 1000003ULL + static_cast<std::uint64_t>(k));
     step.coupling = std::make_unique<Coupling>(parameters_, at + ".coupling", config);
@@ -28,8 +28,16 @@ Flow::Flow(const FlowConfig& config) : config_(config) {
 void Flow::set_latent_means(ad::Matrix means) { latent_ = std::make_unique<Latent>(config_, std::move(means)); }
 
 std::vector<Eigen::Index> Flow::actnorm_classes(const FlowInput& input) const {
-  if (config_.multi_actnorm) return input.styles;
-  return std::vector<Eigen::Index>(input.styles.size(), 0);
+  if (!config_.multi_actnorm) return std::vector<Eigen::Index>(input.styles.size(), 0);
+  if (!config_.content_actnorm) return input.styles;
+  std::vector<Eigen::Index> classes(input.styles.size());
+  const ad::Matrix& condition = input.condition.value();
+  for (size_t i = 0; i < classes.size(); ++i) {
+    Eigen::Index content = 0;
+    condition.row(static_cast<Eigen::Index>(i)).segment(config_.content_column(0), config_.num_contents).maxCoeff(&content);
+    classes[i] = input.styles[i] * config_.num_contents + content;
+  }
+  return classes;
 }
 
 ad::Var Flow::context_code(const FlowInput& input) const {
@@ -111,8 +119,14 @@ void Flow::initialize(const ad::Matrix& x, const FlowInput& input) {
     ad::Matrix target;
     // The couplings start as the identity, so z = actnorm_K(h) W_K: aim each style's mean
     // at mu_s W_K^-1.
-    if (k + 1 == steps_.size() && config_.multi_actnorm)
+    if (k + 1 == steps_.size() && config_.multi_actnorm) {
       target = latent_->means() * step.linear->matrix().cast<double>().inverse().cast<float>();
+      if (config_.content_actnorm) {  // class s * num_contents + c aims at style s's mean
+        ad::Matrix per_pair(config_.actnorm_classes(), target.cols());
+        for (int i = 0; i < per_pair.rows(); ++i) per_pair.row(i) = target.row(i / config_.num_contents);
+        target = per_pair;
+      }
+    }
     step.actnorm->initialize(h.value(), classes, target);
     h = step.actnorm->forward(h, classes, log_det);
     h = step.linear->forward(h, log_det);

@@ -173,7 +173,7 @@ ad::Var bone_length_loss(const Batch& batch, const Normalisation& n, const ad::V
 }
 
 void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, float noise,
-                       std::uint64_t noise_seed) {
+                       std::uint64_t noise_seed, float free_share) {
   const FlowConfig& c = flow.config();
   const int tau = c.context_frames, pose = c.pose_size, disp = c.displacement_size;
   if (tau == 0) return;
@@ -194,13 +194,26 @@ void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, f
   }
   std::mt19937_64 generator_noise(noise_seed);
   std::normal_distribution<float> normal(0.0f, 1.0f);
+  std::bernoulli_distribution free_draw(free_share);
+  std::vector<bool> free(static_cast<size_t>(windows));
+  for (int w = 0; w < windows; ++w) free[static_cast<size_t>(w)] = free_share > 0 && free_draw(generator_noise);
+  constexpr float kFreeTemperature = 0.7f, kFreeCorrelation = 0.85f;
+  ad::Matrix drift = ad::Matrix::Zero(windows, pose);
   ad::Matrix own(batch.x.rows(), pose);  // each row's generated frame, normalised
   for (int m = 0; m < modelled; ++m) {
     ad::Matrix latents(windows, pose), displacement(windows, disp);
     for (int w = 0; w < windows; ++w) {
       const Eigen::Index row = static_cast<Eigen::Index>(w) * modelled + m;
-      latents.row(w) = z.row(row);
-      for (int i = 0; i < pose; ++i) latents(w, i) += noise * normal(generator_noise);
+      if (free[static_cast<size_t>(w)]) {
+        const float keep = m == 0 ? 0.0f : kFreeCorrelation;
+        for (int i = 0; i < pose; ++i)
+          drift(w, i) = keep * drift(w, i) + std::sqrt(1.0f - keep * keep) * normal(generator_noise);
+        latents.row(w) = flow.latent().means().row(batch.input.styles[static_cast<size_t>(row)]) +
+                         kFreeTemperature * drift.row(w);
+      } else {
+        latents.row(w) = z.row(row);
+        for (int i = 0; i < pose; ++i) latents(w, i) += noise * normal(generator_noise);
+      }
       displacement.row(w) = condition.row(row).segment(c.displacement_column(tau), disp);
     }
     control.displacement = denormalised(displacement, n, pose);
@@ -214,6 +227,12 @@ void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, f
         condition.row(static_cast<Eigen::Index>(w) * modelled + m).segment(c.pose_column(k), pose) =
             own.row(static_cast<Eigen::Index>(w) * modelled + m + k - tau);
   batch.input.condition = ad::constant(std::move(condition));
+}
+
+float free_rollout_share(const TrainOptions& options, int step) {
+  if (options.steps <= 1) return options.free_rollout;
+  const float progress = static_cast<float>(step) / static_cast<float>(options.steps - 1);
+  return options.free_rollout * std::clamp(4.0f * progress - 1.0f, 0.0f, 1.0f);
 }
 
 bool DivergenceGuard::update(double loss) {
@@ -303,8 +322,10 @@ StepLosses Trainer::step() {
     noise_seeds.push_back(sampler_());
     if (options_.rollout > 0) rollout_seeds.push_back(sampler_());
   }
+  const float free_share = free_rollout_share(options_, step_);
   auto part_losses = [&](size_t t, ad::GradientBuffer* gradients, float share) {
-    if (options_.rollout > 0) roll_out_contexts(flow_, normalisation_, batches[t], options_.rollout, rollout_seeds[t]);
+    if (options_.rollout > 0) roll_out_contexts(flow_, normalisation_, batches[t], options_.rollout, rollout_seeds[t],
+                                                   free_share);
     return losses(batches[t], noise_seeds[t], gradients, share);
   };
   // Each part's loss is a mean over its own frames: weight the parts by their frames.

@@ -48,6 +48,11 @@ struct TrainOptions {
   // Gaussian noise of this standard deviation, and the model learns the real frames under
   // those contexts: it meets its own drift in training and learns to steer it back.
   float rollout = 0.5f;
+  // The share of windows rolled out free instead: each frame decoded from a latent drawn
+  // from the window's style component (temperature 0.7, consecutive latents correlated
+  // 0.85), as generation draws them, so that the contexts drift as generated ones do and
+  // the model learns the real frames, its labels and gait clock, under them.
+  float free_rollout = 0.0f;
   // Draw a training window of a content that has n training windows with probability
   // proportional to n^-content_balance: 0 draws every window alike (Xia's walks are 68% of
   // them, its runs 9%), 1 every content alike.
@@ -110,10 +115,17 @@ ad::Var bone_length_loss(const Batch& batch, const Normalisation& normalisation,
 
 // The batch's contexts replaced by the model's own continuation of each window (see
 // TrainOptions::rollout): latents of the real frames plus noise of standard deviation
-// `noise`, drawn with a generator seeded by noise_seed. The batch's rows are whole windows
-// from their first modelled frame (make_batch), its context clean.
+// `noise`, drawn with a generator seeded by noise_seed; or, for a window drawn with
+// probability free_share, latents drawn from its style's component (TrainOptions::
+// free_rollout). The batch's rows are whole windows from their first modelled frame
+// (make_batch), its context clean.
 void roll_out_contexts(const Flow& flow, const Normalisation& normalisation, Batch& batch, float noise,
-                       std::uint64_t noise_seed);
+                       std::uint64_t noise_seed, float free_share = 0.0f);
+// The share of windows rolled out free at a step (TrainOptions::free_rollout): 0 until a
+// quarter of the steps, growing linearly to free_rollout at half of them, then constant.
+// Free rollouts of an untrained model run away (from the first steps, the loss diverges
+// within 400).
+float free_rollout_share(const TrainOptions& options, int step);
 
 // Tells a diverging run from a noisy one: it has diverged once its training loss has stayed
 // more than `margin` above the lowest loss seen so far for `patience` consecutive steps.

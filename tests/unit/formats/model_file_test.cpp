@@ -57,6 +57,17 @@ TEST(ModelFile, RoundTripKeepsEveryTensorAndTheConfiguration) {
   EXPECT_EQ(model_file::encode(back.info, *back.flow), bytes);
 }
 
+TEST(ModelFile, KeepsContentActnormAndReadsAFileWithoutItAsPerStyle) {
+  FlowConfig config = tiny();
+  config.content_actnorm = true;
+  const Flow flow(config);
+  const LoadedModel back = model_file::decode(model_file::encode(info_for(config), flow), "m.npz");
+  EXPECT_TRUE(back.flow->config().content_actnorm);
+  nlohmann::ordered_json older = model_file::config_to_json(tiny());
+  older.erase("content_actnorm");
+  EXPECT_FALSE(model_file::config_from_json(older, "m.npz").content_actnorm);
+}
+
 TEST(ModelFile, ACheckpointKeepsTheTrainersStateAndTheGuardsBest) {
   const FlowConfig config = tiny();
   Flow flow(config);

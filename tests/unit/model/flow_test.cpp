@@ -61,6 +61,38 @@ TEST(Flow, InverseOfForwardIsTheIdentity) {
   }
 }
 
+TEST(Flow, ContentActnormGivesEachStyleAndContentPairItsOwnActnorm) {
+  FlowConfig c = tiny_config();
+  c.content_actnorm = true;
+  Flow flow(c);
+  randomise(flow, 41);
+  // One frame per sequence, so that no row attends to another; row i has style i % 3 and
+  // content (i / 3) % 2.
+  const int rows = 12;
+  FlowInput input = input_for(c, rows, 1, 43);
+  ad::Matrix condition = input.condition.value();
+  for (int i = 0; i < rows; ++i) {
+    condition.row(i).segment(c.content_column(0), c.num_contents).setZero();
+    condition(i, c.content_column((i / 3) % 2)) = 1.0f;
+  }
+  input.condition = ad::constant(condition);
+  const ad::Matrix x = random_matrix(rows, c.pose_size, 47);
+  ad::NoGradGuard no_grad;
+  const ad::Matrix z = flow.forward(ad::constant(x), input).z.value();
+  EXPECT_LT((flow.inverse(ad::constant(z), input).value() - x).cwiseAbs().maxCoeff(), 1e-5f);
+  for (const auto& [name, var] : flow.parameters().all()) {
+    if (name != "steps.0.actnorm.bias") continue;
+    ASSERT_EQ(var.rows(), c.num_styles * c.num_contents);
+    var.mutable_value().row(1 * c.num_contents + 1).array() += 0.5f;  // style 1, content 1
+  }
+  const ad::Matrix changed = flow.forward(ad::constant(x), input).z.value();
+  for (int i = 0; i < rows; ++i) {
+    const float change = (changed.row(i) - z.row(i)).cwiseAbs().maxCoeff();
+    if (i % 3 == 1 && (i / 3) % 2 == 1) EXPECT_GT(change, 1e-3f) << "row " << i;
+    else EXPECT_EQ(change, 0.0f) << "row " << i;
+  }
+}
+
 TEST(Flow, LogDeterminantMatchesTheNumericalJacobian) {
   // One sequence of one frame: the Jacobian of z w.r.t. x is pose_size x pose_size.
   const FlowConfig c = tiny_config();

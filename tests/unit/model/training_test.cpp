@@ -158,5 +158,35 @@ TEST(RollOut, WithNoiseOnlyTheGeneratedFramesOfTheContextsChange) {
   EXPECT_EQ(again.input.condition.value(), a);
 }
 
+TEST(RollOut, FreeRollOutsDecodeTheirOwnDrawsNotTheRealFramesLatents) {
+  Fixture f;
+  const Batch clean = f.batch();
+  Batch free = f.batch();
+  roll_out_contexts(*f.flow, normalisation_of(f.dataset), free, 0.0f, 1, 1.0f);
+  // Without noise, a rollout of the real latents gives the data back; a free one does not.
+  EXPECT_GT((free.input.condition.value() - clean.input.condition.value()).cwiseAbs().maxCoeff(), 1e-2f);
+  // The modelled frames' own poses do not reach the free contexts: change them, and the
+  // contexts stay as they were.
+  Batch changed = f.batch();
+  changed.x.array() += 0.3f;
+  roll_out_contexts(*f.flow, normalisation_of(f.dataset), changed, 0.0f, 1, 1.0f);
+  EXPECT_EQ(changed.input.condition.value(), free.input.condition.value());
+  Batch followed = f.batch();
+  followed.x.array() += 0.3f;
+  roll_out_contexts(*f.flow, normalisation_of(f.dataset), followed, 0.0f, 1, 0.0f);
+  EXPECT_GT((followed.input.condition.value() - clean.input.condition.value()).cwiseAbs().maxCoeff(), 1e-2f);
+}
+
+TEST(RollOut, TheFreeShareGrowsFromAQuarterToHalfOfTheSteps) {
+  TrainOptions options;
+  options.steps = 101;
+  options.free_rollout = 0.5f;
+  EXPECT_EQ(free_rollout_share(options, 0), 0.0f);
+  EXPECT_EQ(free_rollout_share(options, 25), 0.0f);
+  EXPECT_NEAR(free_rollout_share(options, 375 / 10), 0.25f, 0.01f);
+  EXPECT_EQ(free_rollout_share(options, 50), 0.5f);
+  EXPECT_EQ(free_rollout_share(options, 100), 0.5f);
+}
+
 }  // namespace
 }  // namespace svr
