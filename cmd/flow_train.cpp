@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
                  cli::Takes{.input = true, .output = true, .format = false, .seed = true});
   SessionOptions session;
   std::string latent = "student-t-mixture";
-  bool single_actnorm = false, content_actnorm = false, global_attention = false, no_linear_step = false, no_gait_clock = false;
+  bool single_actnorm = false, content_actnorm = false, global_attention = false, no_linear_step = false;
+  bool no_gait_clock = false;
   CLI::App& app = tool.app;
   app.add_option("dataset", tool.options.input, "Dataset file (NPZ)")->excludes(app.get_option("--input"));
   app.add_option("--preset", session.preset, "Architecture: default, paper or tiny")

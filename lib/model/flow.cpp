@@ -34,7 +34,9 @@ std::vector<Eigen::Index> Flow::actnorm_classes(const FlowInput& input) const {
   const ad::Matrix& condition = input.condition.value();
   for (size_t i = 0; i < classes.size(); ++i) {
     Eigen::Index content = 0;
-    condition.row(static_cast<Eigen::Index>(i)).segment(config_.content_column(0), config_.num_contents).maxCoeff(&content);
+    const auto one_hot = condition.row(static_cast<Eigen::Index>(i)).segment(config_.content_column(0),
+                                                                             config_.num_contents);
+    one_hot.maxCoeff(&content);
     classes[i] = input.styles[i] * config_.num_contents + content;
   }
   return classes;
