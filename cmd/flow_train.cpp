@@ -84,6 +84,8 @@ int main(int argc, char** argv) {
 
   return tool.run(argc, argv, [&] {
     cli::refuse_binary_terminal(tool.options.output);
+    if (train.free_rollout > 0 && !(train.rollout > 0))
+      throw UsageError("--free-rollout needs --rollout above 0: its windows are part of the rollouts");
     ad::keep_freed_memory();
     session.config = preset(session.preset);
     session.config.latent = latent_from_name(latent);

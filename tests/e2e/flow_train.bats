@@ -177,6 +177,9 @@ print("ok")' model.npz again.npz
   run --separate-stderr train "$DATASET" --bone-length-weight -1 -o out.npz
   assert_failure 2
   assert_usage_line "--bone-length-weight" "out of range"
+  run --separate-stderr train "$DATASET" --free-rollout 0.5 --rollout 0 -o out.npz
+  assert_failure 2
+  assert_usage_line "--free-rollout needs --rollout above 0"
   run --separate-stderr "$SVR_BIN/flow-train" --preset tiny "$DATASET" --window 10 --steps 1 -o out.npz
   assert_failure 2
   assert_usage_line "leaves no frame after the 10 context frames"

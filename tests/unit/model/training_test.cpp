@@ -183,7 +183,7 @@ TEST(RollOut, TheFreeShareGrowsFromAQuarterToHalfOfTheSteps) {
   options.free_rollout = 0.5f;
   EXPECT_EQ(free_rollout_share(options, 0), 0.0f);
   EXPECT_EQ(free_rollout_share(options, 25), 0.0f);
-  EXPECT_NEAR(free_rollout_share(options, 375 / 10), 0.25f, 0.01f);
+  EXPECT_NEAR(free_rollout_share(options, 35), 0.2f, 1e-6f);  // 0.5 * (4 * 0.35 - 1)
   EXPECT_EQ(free_rollout_share(options, 50), 0.5f);
   EXPECT_EQ(free_rollout_share(options, 100), 0.5f);
 }
