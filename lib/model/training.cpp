@@ -1,12 +1,15 @@
 #include "model/training.h"
 
 #include <cmath>
+#include <optional>
+#include <random>
 #include <sstream>
 #include <thread>
 
 #include "core/error.h"
 #include "kinematics/skeleton21.h"
 #include "model/generation.h"
+#include "model/latent.h"
 
 namespace svr {
 
@@ -197,19 +200,23 @@ void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, f
   std::bernoulli_distribution free_draw(free_share);
   std::vector<bool> free(static_cast<size_t>(windows));
   for (int w = 0; w < windows; ++w) free[static_cast<size_t>(w)] = free_share > 0 && free_draw(generator_noise);
-  constexpr float kFreeTemperature = 0.7f, kFreeCorrelation = 0.85f;
-  ad::Matrix drift = ad::Matrix::Zero(windows, pose);
+  // Free windows draw their latents as flow-sample does (model/latent.h), at its default
+  // temperature and with about the lag-one correlation of real motion's latents.
+  constexpr float kFreeTemperature = 0.7f;
+  constexpr double kFreeCorrelation = 0.85;
+  std::vector<std::optional<LatentSequence>> drawn(static_cast<size_t>(windows));
+  for (int w = 0; w < windows; ++w)
+    if (free[static_cast<size_t>(w)])
+      drawn[static_cast<size_t>(w)].emplace(flow.latent(), LatentProcess::correlation(kFreeCorrelation),
+                                            std::mt19937_64(generator_noise()));
   ad::Matrix own(batch.x.rows(), pose);  // each row's generated frame, normalised
   for (int m = 0; m < modelled; ++m) {
     ad::Matrix latents(windows, pose), displacement(windows, disp);
     for (int w = 0; w < windows; ++w) {
       const Eigen::Index row = static_cast<Eigen::Index>(w) * modelled + m;
       if (free[static_cast<size_t>(w)]) {
-        const float keep = m == 0 ? 0.0f : kFreeCorrelation;
-        for (int i = 0; i < pose; ++i)
-          drift(w, i) = keep * drift(w, i) + std::sqrt(1.0f - keep * keep) * normal(generator_noise);
-        latents.row(w) = flow.latent().means().row(batch.input.styles[static_cast<size_t>(row)]) +
-                         kFreeTemperature * drift.row(w);
+        const Eigen::Index style = batch.input.styles[static_cast<size_t>(row)];
+        latents.row(w) = drawn[static_cast<size_t>(w)]->next(style, kFreeTemperature);
       } else {
         latents.row(w) = z.row(row);
         for (int i = 0; i < pose; ++i) latents(w, i) += noise * normal(generator_noise);

@@ -49,8 +49,8 @@ struct TrainOptions {
   // those contexts: it meets its own drift in training and learns to steer it back.
   float rollout = 0.5f;
   // The share of windows rolled out free instead: each frame decoded from a latent drawn
-  // from the window's style component (temperature 0.7, consecutive latents correlated
-  // 0.85), as generation draws them, so that the contexts drift as generated ones do and
+  // from the window's style component as generation draws them (LatentSequence, model/
+  // latent.h: temperature 0.7, consecutive latents correlated 0.85), so that the contexts drift as generated ones do and
   // the model learns the real frames, its labels and gait clock, under them.
   float free_rollout = 0.0f;
   // Draw a training window of a content that has n training windows with probability
