@@ -27,18 +27,19 @@ Flow::Flow(const FlowConfig& config) : config_(config) {
 
 void Flow::set_latent_means(ad::Matrix means) { latent_ = std::make_unique<Latent>(config_, std::move(means)); }
 
+Eigen::Index condition_content(const FlowConfig& config, const ad::Matrix& condition, Eigen::Index row) {
+  Eigen::Index content = 0;
+  condition.row(row).segment(config.content_column(0), config.num_contents).maxCoeff(&content);
+  return content;
+}
+
 std::vector<Eigen::Index> Flow::actnorm_classes(const FlowInput& input) const {
   if (!config_.multi_actnorm) return std::vector<Eigen::Index>(input.styles.size(), 0);
   if (!config_.content_actnorm) return input.styles;
   std::vector<Eigen::Index> classes(input.styles.size());
   const ad::Matrix& condition = input.condition.value();
-  for (size_t i = 0; i < classes.size(); ++i) {
-    Eigen::Index content = 0;
-    const auto one_hot = condition.row(static_cast<Eigen::Index>(i)).segment(config_.content_column(0),
-                                                                             config_.num_contents);
-    one_hot.maxCoeff(&content);
-    classes[i] = input.styles[i] * config_.num_contents + content;
-  }
+  for (size_t i = 0; i < classes.size(); ++i)
+    classes[i] = input.styles[i] * config_.num_contents + condition_content(config_, condition, Eigen::Index(i));
   return classes;
 }
 

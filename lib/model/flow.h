@@ -21,6 +21,9 @@ struct FlowInput {
   std::vector<Eigen::Index> styles;   // per row, for multi-actnorm and the latent
 };
 
+// The content whose one-hot row `row` of a condition holds (model/config.h, content_column).
+Eigen::Index condition_content(const FlowConfig& config, const ad::Matrix& condition, Eigen::Index row);
+
 class Flow {
  public:
   explicit Flow(const FlowConfig& config);

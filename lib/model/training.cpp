@@ -193,7 +193,7 @@ void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, f
     const ad::Matrix moves = first.segment(c.displacement_column(0), tau * disp).reshaped<Eigen::RowMajor>(tau, disp);
     generator.start(w, denormalised(poses, n, 0), denormalised(moves, n, pose));
     control.styles[w] = batch.input.styles[static_cast<size_t>(w) * modelled];
-    first.segment(c.content_column(0), c.num_contents).maxCoeff(&control.contents[w]);
+    control.contents[w] = condition_content(c, condition, static_cast<Eigen::Index>(w) * modelled);
   }
   std::mt19937_64 generator_noise(noise_seed);
   std::normal_distribution<float> normal(0.0f, 1.0f);

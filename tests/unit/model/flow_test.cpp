@@ -61,6 +61,14 @@ TEST(Flow, InverseOfForwardIsTheIdentity) {
   }
 }
 
+TEST(Flow, ConditionContentIsTheOneHotsIndex) {
+  FlowConfig c = tiny_config();
+  c.num_contents = 4;
+  ad::Matrix condition = ad::Matrix::Zero(c.num_contents, c.condition_size());
+  for (int i = 0; i < c.num_contents; ++i) condition(i, c.content_column(c.num_contents - 1 - i)) = 1.0f;
+  for (int i = 0; i < c.num_contents; ++i) EXPECT_EQ(condition_content(c, condition, i), c.num_contents - 1 - i);
+}
+
 TEST(Flow, ContentActnormGivesEachStyleAndContentPairItsOwnActnorm) {
   FlowConfig c = tiny_config();
   c.content_actnorm = true;
