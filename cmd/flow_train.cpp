@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
   app.add_option("--bone-length-weight", train.bone_length_weight,
                  "Weight of the bone length loss: the relative deviation of sampled bones from the data's; 0: off")
       ->capture_default_str()->check(cli::number_in(0, 1e6));
-  app.add_option("--context-dropout", train.context.dropout, "Probability of dropping a frame's context poses (where --context-noise applies)")
+  app.add_option("--context-dropout", train.context.dropout, "Probability of replacing a training row's context poses by the mean pose (its rolled-out context with --rollout, else where --context-noise applies)")
       ->capture_default_str()->check(cli::number_in(0, 1));
   app.add_option("--context-noise", train.context.noise, "Largest standard deviation of the noise on the context poses of the rows the linear step is fitted to, and of every training row with --rollout 0 (normalised units; each row draws its own from 0 up to it)")
       ->capture_default_str()->check(cli::number_in(0, 10));

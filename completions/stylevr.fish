@@ -81,7 +81,7 @@ complete -c flow-train -l final-learning-rate -x -d 'Learning rate at the last s
 complete -c flow-train -l continuity-weight -x -d 'Weight of the continuity loss'
 complete -c flow-train -l foot-contact-weight -x -d 'Weight of the foot contact loss: the sliding (m/s) of sampled feet where the data\'s stand'
 complete -c flow-train -l bone-length-weight -x -d 'Weight of the bone length loss: the relative deviation of sampled bones from the data\'s'
-complete -c flow-train -l context-dropout -x -d 'Probability of dropping a frame\'s context poses (where --context-noise applies)'
+complete -c flow-train -l context-dropout -x -d 'Probability of replacing a training row\'s context poses by the mean pose (its rolled-out context with --rollout, else where --context-noise applies)'
 complete -c flow-train -l context-noise -x -d 'Largest standard deviation of the noise on the context poses of the rows the linear step is fitted to, and of every training row with --rollout 0 (normalised units'
 complete -c flow-train -l rollout -x -d 'Train under the model\'s own continuation of each window, its latents the real frames\' plus noise of this standard deviation (0: the data\'s contexts)'
 complete -c flow-train -l free-rollout -x -d 'Share of the windows rolled out from latents drawn from their style\'s component, as generation draws them'

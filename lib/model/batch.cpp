@@ -100,4 +100,15 @@ Batch make_batch(const Dataset& dataset, const Normalisation& n, const std::vect
   return batch;
 }
 
+void drop_contexts(Batch& batch, const FlowConfig& config, float probability, std::uint64_t seed) {
+  if (!(probability > 0)) return;
+  ad::Matrix condition = batch.input.condition.value();
+  std::mt19937_64 generator(seed);
+  std::bernoulli_distribution drop(probability);
+  const int poses = config.context_frames * config.pose_size;
+  for (Eigen::Index row = 0; row < condition.rows(); ++row)
+    if (drop(generator)) condition.row(row).segment(config.pose_column(0), poses).setZero();
+  batch.input.condition = ad::constant(std::move(condition));
+}
+
 }  // namespace svr

@@ -51,6 +51,11 @@ struct ContextCorruption {
   float noise = 0.0f;
 };
 
+// Replaces the context poses of each of the batch's rows, with probability `probability`,
+// by the mean pose (0 in normalised units), as ContextCorruption::dropout does; the draws
+// come from a generator seeded by `seed`. The rest of the condition is kept.
+void drop_contexts(Batch& batch, const FlowConfig& config, float probability, std::uint64_t seed);
+
 // Builds the rows of the given windows, all cut or padded to `window_length` frames; the
 // corruption draws from `generator` (none without one).
 Batch make_batch(const Dataset& dataset, const Normalisation& normalisation, const std::vector<int>& windows,

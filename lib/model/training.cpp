@@ -267,8 +267,10 @@ void Trainer::initialize() {
   std::vector<int> windows;
   const size_t stride = std::max<size_t>(1, train_windows_.size() / 2000);
   for (size_t i = 0; i < train_windows_.size(); i += stride) windows.push_back(train_windows_[i]);
+  const ContextCorruption fit_context =
+      options_.rollout > 0 ? ContextCorruption{.dropout = 0.0f, .noise = options_.context.noise} : options_.context;
   const Batch batch =
-      make_batch(dataset_, normalisation_, windows, options_.window_length, flow_.config(), options_.context, &sampler_);
+      make_batch(dataset_, normalisation_, windows, options_.window_length, flow_.config(), fit_context, &sampler_);
   // Padding rows repeat real frames; leave them out of the fit.
   std::vector<Eigen::Index> real;
   for (Eigen::Index i = 0; i < batch.weight.size(); ++i)
@@ -331,8 +333,10 @@ StepLosses Trainer::step() {
   }
   const float free_share = free_rollout_share(options_, step_);
   auto part_losses = [&](size_t t, ad::GradientBuffer* gradients, float share) {
-    if (options_.rollout > 0) roll_out_contexts(flow_, normalisation_, batches[t], options_.rollout, rollout_seeds[t],
-                                                   free_share);
+    if (options_.rollout > 0) {
+      roll_out_contexts(flow_, normalisation_, batches[t], options_.rollout, rollout_seeds[t], free_share);
+      drop_contexts(batches[t], flow_.config(), options_.context.dropout, rollout_seeds[t] + 1);
+    }
     return losses(batches[t], noise_seeds[t], gradients, share);
   };
   // Each part's loss is a mean over its own frames: weight the parts by their frames.

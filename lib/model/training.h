@@ -41,7 +41,9 @@ struct TrainOptions {
   // In the linear step's fit, and in the steps when rollout (below) is 0. Without noise the
   // autoregression of the fitted model diverges from its own poses within a second of
   // generation; with it alone the model learns to damp its context, and generated legs
-  // stop swinging.
+  // stop swinging. With rollout above 0 the dropout applies to the rolled-out contexts
+  // instead (drop_contexts, model/batch.h), not to the linear step's fit: a row without
+  // its context must be told by its gait clock and labels alone.
   ContextCorruption context{.dropout = 0.0f, .noise = 0.4f};
   // Above 0: each step's contexts come from the model itself. Every window is generated on
   // from its first tau real frames, frame by frame, each from the real frame's latent plus

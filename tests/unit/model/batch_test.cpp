@@ -68,5 +68,31 @@ TEST(Batch, WithoutAGeneratorNothingIsCorrupted) {
   EXPECT_TRUE(same.input.condition.value().isApprox(clean.input.condition.value()));
 }
 
+TEST(Batch, DropContextsEmptiesTheContextPosesOfAShareOfRowsAndNothingElse) {
+  const Dataset dataset = test::random_clip(60);
+  const FlowConfig config = small_config();
+  const Batch clean = make_batch(dataset, normalisation_of(dataset), {0}, 60, config);
+  const int poses = config.context_frames * config.pose_size;
+  const ad::Matrix& before = clean.input.condition.value();
+  Batch dropped = clean;
+  drop_contexts(dropped, config, 0.5f, 7);
+  const ad::Matrix& after = dropped.input.condition.value();
+  int empty = 0;
+  for (Eigen::Index row = 0; row < after.rows(); ++row) {
+    const bool is_empty = after.row(row).head(poses).isZero(0.0f);
+    empty += is_empty;
+    if (!is_empty) EXPECT_TRUE(after.row(row).head(poses).isApprox(before.row(row).head(poses))) << "row " << row;
+    EXPECT_EQ(after.row(row).tail(after.cols() - poses), before.row(row).tail(before.cols() - poses)) << "row " << row;
+  }
+  EXPECT_GT(empty, 10);
+  EXPECT_LT(empty, 46);  // of 56 rows
+  EXPECT_EQ(dropped.x, clean.x);
+  Batch none = clean, all = clean;
+  drop_contexts(none, config, 0.0f, 7);
+  drop_contexts(all, config, 1.0f, 7);
+  EXPECT_EQ(none.input.condition.value(), before);
+  EXPECT_TRUE(all.input.condition.value().leftCols(poses).isZero(0.0f));
+}
+
 }  // namespace
 }  // namespace svr
