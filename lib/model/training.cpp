@@ -202,7 +202,6 @@ void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, f
   for (int w = 0; w < windows; ++w) free[static_cast<size_t>(w)] = free_share > 0 && free_draw(generator_noise);
   // Free windows draw their latents as flow-sample does (model/latent.h), at its default
   // temperature and with about the lag-one correlation of real motion's latents.
-  constexpr float kFreeTemperature = 0.7f;
   constexpr double kFreeCorrelation = 0.85;
   std::vector<std::optional<LatentSequence>> drawn(static_cast<size_t>(windows));
   for (int w = 0; w < windows; ++w)
@@ -216,7 +215,7 @@ void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, f
       const Eigen::Index row = static_cast<Eigen::Index>(w) * modelled + m;
       if (free[static_cast<size_t>(w)]) {
         const Eigen::Index style = batch.input.styles[static_cast<size_t>(row)];
-        latents.row(w) = drawn[static_cast<size_t>(w)]->next(style, kFreeTemperature);
+        latents.row(w) = drawn[static_cast<size_t>(w)]->next(style, kDefaultTemperature);
       } else {
         latents.row(w) = z.row(row);
         for (int i = 0; i < pose; ++i) latents(w, i) += noise * normal(generator_noise);

@@ -52,8 +52,9 @@ struct TrainOptions {
   float rollout = 0.5f;
   // The share of windows rolled out free instead: each frame decoded from a latent drawn
   // from the window's style component as generation draws them (LatentSequence, model/
-  // latent.h: temperature 0.7, consecutive latents correlated 0.85), so that the contexts drift as generated ones do and
-  // the model learns the real frames, its labels and gait clock, under them.
+  // latent.h: kDefaultTemperature, consecutive latents correlated 0.85), so that the
+  // contexts drift as generated ones do and the model learns the real frames, its labels
+  // and gait clock, under them.
   float free_rollout = 0.0f;
   // Draw a training window of a content that has n training windows with probability
   // proportional to n^-content_balance: 0 draws every window alike (Xia's walks are 68% of

@@ -20,11 +20,6 @@ namespace svr {
 std::vector<Eigen::Index> label_indices(const LabelTrack& track, const std::vector<std::string>& model_names,
                                         const std::string& kind, const std::string& override_name = {});
 
-// The default spread of the latents around their style's mean (flow-sample's --temperature):
-// 0.7, as Glow's samples. On the Xia test controls and designed paths it keeps the styles
-// recognised as often as at 1, with bones nearer their length and less shaking (README).
-inline constexpr float kDefaultTemperature = 0.7f;
-
 // The default cutoff of the low-pass filter on generated poses (flow-sample's --smooth,
 // kinematics/low_pass.h): 8 Hz. The sampling noise of the flow shakes the motion at 8 to
 // 15 Hz, where real walks and runs have little (README).

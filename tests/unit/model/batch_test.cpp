@@ -81,7 +81,9 @@ TEST(Batch, DropContextsEmptiesTheContextPosesOfAShareOfRowsAndNothingElse) {
   for (Eigen::Index row = 0; row < after.rows(); ++row) {
     const bool is_empty = after.row(row).head(poses).isZero(0.0f);
     empty += is_empty;
-    if (!is_empty) EXPECT_TRUE(after.row(row).head(poses).isApprox(before.row(row).head(poses))) << "row " << row;
+    if (!is_empty) {
+      EXPECT_TRUE(after.row(row).head(poses).isApprox(before.row(row).head(poses))) << "row " << row;
+    }
     EXPECT_EQ(after.row(row).tail(after.cols() - poses), before.row(row).tail(before.cols() - poses)) << "row " << row;
   }
   EXPECT_GT(empty, 10);
