@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
       ->excludes(app.get_option("--input"));
   app.add_option("-t,--temperature", sample.temperature, "Spread of the latents around their style's mean")
       ->capture_default_str()->check(cli::number_in(0, 10));
+  cli::add_label_strength_options(app, sample.label_strength);
   cli::add_latent_correlation_option(app, sample.latent_correlation);
   cli::add_smoothing_option(app, sample.smoothing_hz);
   app.add_option("-n,--count", sample.takes, "Varied motions for the same control; with more than one, "
@@ -46,6 +47,8 @@ int main(int argc, char** argv) {
           {"model", model_path},
           {"seed", sample.seed},
           {"temperature", sample.temperature},
+          {"style_strength", sample.label_strength.style},
+          {"content_strength", sample.label_strength.content},
           {"latent_correlation", sample.latent_correlation ? nlohmann::ordered_json(*sample.latent_correlation)
                                                            : nlohmann::ordered_json("model")},
           {"smoothing_hz", sample.smoothing_hz},

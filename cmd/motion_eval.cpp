@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--temperature", benchmark.temperature, "Benchmark: temperature of generation")
       ->capture_default_str()->check(cli::number_in(0, 10));
+  cli::add_label_strength_options(app, benchmark.label_strength, "Benchmark: ");
   cli::add_latent_correlation_option(app, benchmark.latent_correlation, "Benchmark: ");
   cli::add_smoothing_option(app, benchmark.smoothing_hz, "Benchmark: ");
   app.add_option("--sc-frames", benchmark.sc_frames, "Benchmark: frames of each style transfer measured")
@@ -108,6 +109,8 @@ int main(int argc, char** argv) {
           {"dataset", dataset_path},
           {"speeds", speeds_path},
           {"options", {{"seed", benchmark.seed}, {"temperature", benchmark.temperature},
+                       {"style_strength", benchmark.label_strength.style},
+                       {"content_strength", benchmark.label_strength.content},
                        {"latent_correlation", benchmark.latent_correlation
                                                   ? nlohmann::ordered_json(*benchmark.latent_correlation)
                                                   : nlohmann::ordered_json("model")},

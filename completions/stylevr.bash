@@ -112,6 +112,8 @@ _stylevr_flow_sample() {
     --seed) return 0 ;;
     -m|--model) _stylevr_compgen file '' '' "$cur"; return 0 ;;
     -t|--temperature) return 0 ;;
+    --style-strength) return 0 ;;
+    --content-strength) return 0 ;;
     --latent-correlation) return 0 ;;
     --smooth) return 0 ;;
     -n|--count) return 0 ;;
@@ -119,7 +121,7 @@ _stylevr_flow_sample() {
     --warmup) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --seed\ -m\ --model\ -q\ --quiet\ -t\ --temperature\ --latent-correlation\ --smooth\ -n\ --count\ --style\ --warmup\ --stream -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --seed\ -m\ --model\ -q\ --quiet\ -t\ --temperature\ --style-strength\ --content-strength\ --latent-correlation\ --smooth\ -n\ --count\ --style\ --warmup\ --stream -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"
@@ -225,6 +227,8 @@ _stylevr_motion_eval() {
     --json) return 0 ;;
     -n|--takes) return 0 ;;
     --temperature) return 0 ;;
+    --style-strength) return 0 ;;
+    --content-strength) return 0 ;;
     --latent-correlation) return 0 ;;
     --smooth) return 0 ;;
     --sc-frames) return 0 ;;
@@ -238,7 +242,7 @@ _stylevr_motion_eval() {
     --classifier-steps) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --latent-correlation\ --smooth\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --contact-hold-speed\ --classifier-steps -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --style-strength\ --content-strength\ --latent-correlation\ --smooth\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --contact-hold-speed\ --classifier-steps -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"

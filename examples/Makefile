@@ -125,17 +125,20 @@ GNUPLOT ?= gnuplot
 # Test clips that are near copies of training clips (../shared/data/mocap_xia/SOURCE.md):
 # FlowSMM is measured without them as well. Empty: not.
 LEAVE_OUT ?= old_16_000.bvh,strutting_01_000.bvh
+# Generation as the paper's: the labels at the strength every model was trained with, 1
+# (flow-sample's default is 1.5; the README measures both).
+PAPER_GENERATION ?= --style-strength 1
 ABLATION_NAMES := gaussian-mixture single-actnorm gaussian global-attention
 FOUND := $(foreach a,$(ABLATION_NAMES),$(if $(wildcard $(ABLATIONS)/$(a).npz),$(a)))
 paper-table: $(EVAL_DATASET)
 	mkdir -p $(PAPER)
 	@date +%s >$(OUT)/paper-table.start
 	$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(FLOWSMM) --classifiers $(CLASSIFIERS) \
-	  --json $(PAPER)/flowsmm.json
+	  $(PAPER_GENERATION) --json $(PAPER)/flowsmm.json
 	$(if $(LEAVE_OUT),$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(FLOWSMM) \
-	  --classifiers $(CLASSIFIERS) --leave-out $(LEAVE_OUT) --json $(PAPER)/flowsmm-left-out.json)
+	  --classifiers $(CLASSIFIERS) $(PAPER_GENERATION) --leave-out $(LEAVE_OUT) --json $(PAPER)/flowsmm-left-out.json)
 	$(foreach a,$(FOUND),$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(ABLATIONS)/$(a).npz \
-	  --classifiers $(CLASSIFIERS) --json $(PAPER)/$(a).json &&) true
+	  --classifiers $(CLASSIFIERS) $(PAPER_GENERATION) --json $(PAPER)/$(a).json &&) true
 	$(PYTHON) paper_table.py --out $(PAPER) --started $$(cat $(OUT)/paper-table.start) \
 	  --classifiers $(CLASSIFIERS) --dataset-source $(EVAL_CLIPS) --not-found "$(foreach a,$(filter-out $(FOUND),$(ABLATION_NAMES)),$(a)$(if $(wildcard $(ABLATIONS)/$(a).log.jsonl),:$(ABLATIONS)/$(a).log.jsonl))" \
 	  FlowSMM=$(PAPER)/flowsmm.json:$(FLOWSMM:.npz=.log.jsonl) \

@@ -89,11 +89,15 @@ lines.append("Made by `make -C examples paper-table` on %s, %s%s. motion-eval(1)
 lines.append("")
 source = args.dataset_source or first["dataset"]
 smoothing = first["options"].get("smoothing_hz", 0)
+# Reports made before flow-sample had label strengths generated at strength 1.
+strengths = ", the labels at strength %g (style) and %g (content)" % (
+    first["options"].get("style_strength", 1), first["options"].get("content_strength", 1)) \
+    if "style_strength" in first["options"] else ""
 lines.append("Test clips: the test split of `%s` (%d clips, %d frames at 30 fps; for the Xia data the "
              "official split, `aberman_test_files.txt`). Generation and transfer at temperature %g, "
-             "%s, %d takes per test control, seed %d." % (
+             "%s%s, %d takes per test control, seed %d." % (
                  source, first["test"]["clips"], first["test"]["frames"], first["options"]["temperature"],
-                 "their poses low-passed at %g Hz" % smoothing if smoothing else "not low-passed",
+                 "their poses low-passed at %g Hz" % smoothing if smoothing else "not low-passed", strengths,
                  first["options"]["takes"], first["options"]["seed"]))
 ablations = [NAMES.get(name, name) for name, _, _ in models[1:] if not name.startswith("FlowSMM")]
 

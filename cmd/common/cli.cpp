@@ -71,6 +71,16 @@ void add_latent_correlation_option(CLI::App& app, std::optional<float>& correlat
       ->check(number_in(0, 0.999));
 }
 
+void add_label_strength_options(CLI::App& app, LabelStrength& strength, const std::string& prefix) {
+  const std::string tail = " one-hot in the model's condition (1: as trained; above 1: more of the label)";
+  std::string style = "value of the style" + tail, content = "value of the content" + tail;
+  if (prefix.empty()) style[0] = content[0] = 'V';
+  app.add_option("--style-strength", strength.style, prefix + style)
+      ->type_name("S")->capture_default_str()->check(positive_number(5));
+  app.add_option("--content-strength", strength.content, prefix + content)
+      ->type_name("C")->capture_default_str()->check(positive_number(5));
+}
+
 void add_smoothing_option(CLI::App& app, double& cutoff_hz, const std::string& prefix) {
   std::string text = "cutoff of the low-pass filter on the generated poses, Hz (0: none)";
   if (prefix.empty()) text[0] = 'C';

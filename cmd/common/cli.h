@@ -25,6 +25,7 @@
 #include "kinematics/contacts.h"
 #include "formats/motion_stream.h"
 #include "kinematics/speed_dictionary.h"
+#include "model/generation.h"
 
 namespace svr::cli {
 
@@ -81,6 +82,10 @@ CLI::Validator number_in(double lower, double upper);  // lower <= value <= uppe
 
 // --latent-correlation: an AR(1) of consecutive latents instead of the model's latent process.
 void add_latent_correlation_option(CLI::App& app, std::optional<float>& correlation, const std::string& prefix = {});
+
+// --style-strength and --content-strength: how strongly generation is told its labels
+// (model/generation.h, LabelStrength).
+void add_label_strength_options(CLI::App& app, LabelStrength& strength, const std::string& prefix = {});
 
 // --smooth: the cutoff of the low-pass filter on generated poses (synthesis/synthesis.h).
 void add_smoothing_option(CLI::App& app, double& cutoff_hz, const std::string& prefix = {});

@@ -17,6 +17,16 @@ namespace svr {
 
 namespace {
 
+// Generation as flow-sample does it with the benchmark's options.
+SampleOptions generation_options(const BenchmarkOptions& options) {
+  SampleOptions sample;
+  sample.temperature = options.temperature;
+  sample.label_strength = options.label_strength;
+  sample.latent_correlation = options.latent_correlation;
+  sample.smoothing_hz = options.smoothing_hz;
+  return sample;
+}
+
 Poses clip_rows(const Poses& all, const DatasetClip& clip) { return all.middleRows(clip.first_frame, clip.num_frames); }
 
 // The first `frames` frames of a motion's per-frame fields (labels and root included).
@@ -261,10 +271,7 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   std::vector<std::string> generated_styles, generated_contents;
   std::vector<double> diversities;
   for (size_t i = 0; i < real.size(); ++i) {
-    SampleOptions sample;
-    sample.temperature = options.temperature;
-    sample.latent_correlation = options.latent_correlation;
-    sample.smoothing_hz = options.smoothing_hz;
+    SampleOptions sample = generation_options(options);
     sample.takes = options.takes;
     sample.seed = options.seed * 1000003u + i;
     std::vector<Motion> takes = sample_motions(model, real[i], sample);
@@ -326,10 +333,7 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   trajectories.contacts.resize(long(long_sources.size()) * options.long_frames, 4);
   for (size_t k = 0; k < long_sources.size(); ++k) {
     const size_t i = long_sources[k];
-    SampleOptions sample;
-    sample.temperature = options.temperature;
-    sample.latent_correlation = options.latent_correlation;
-    sample.smoothing_hz = options.smoothing_hz;
+    SampleOptions sample = generation_options(options);
     sample.seed = options.seed * 1000003u + 500000u + i;
     Motion motion = std::move(
         sample_motions(model, designed_control(speeds, *long_gaits[k], options.long_frames, dataset.fps), sample)

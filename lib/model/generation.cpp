@@ -1,5 +1,7 @@
 #include "model/generation.h"
 
+#include <cmath>
+
 #include "core/error.h"
 
 namespace svr {
@@ -7,17 +9,20 @@ namespace svr {
 namespace {
 
 void write_labels(ad::Matrix& condition, Eigen::Index row, const FlowConfig& config, Eigen::Index style,
-                  Eigen::Index content) {
+                  Eigen::Index content, LabelStrength strength = {}) {
   if (style < 0 || style >= config.num_styles || content < 0 || content >= config.num_contents)
     throw InputError("label index out of the model's range");
-  condition(row, config.style_column(static_cast<int>(style))) = 1.0f;
-  condition(row, config.content_column(static_cast<int>(content))) = 1.0f;
+  condition(row, config.style_column(static_cast<int>(style))) = strength.style;
+  condition(row, config.content_column(static_cast<int>(content))) = strength.content;
 }
 
 }  // namespace
 
-Generator::Generator(const Flow& flow, const Normalisation& normalisation, int sequences)
-    : flow_(flow), normalisation_(normalisation) {
+Generator::Generator(const Flow& flow, const Normalisation& normalisation, int sequences, LabelStrength strength)
+    : flow_(flow), normalisation_(normalisation), strength_(strength) {
+  if (!(strength.style > 0.0f) || !(strength.content > 0.0f) || !std::isfinite(strength.style) ||
+      !std::isfinite(strength.content))
+    throw InputError("generation: label strengths must be finite and above 0");
   const FlowConfig& c = flow.config();
   poses_ = ad::Matrix::Zero(sequences, c.context_frames * c.pose_size);
   displacements_ = normalised(Eigen::MatrixXf::Zero(sequences, c.displacement_size), normalisation, c.pose_size)
@@ -53,7 +58,7 @@ Eigen::MatrixXf Generator::next(const ad::Matrix& z, const FrameControl& control
   condition_.middleCols(c.displacement_column(tau), disp) = d;
   condition_.rightCols(c.num_styles + c.num_contents).setZero();
   for (Eigen::Index r = 0; r < rows; ++r)
-    write_labels(condition_, r, c, control.styles[size_t(r)], control.contents[size_t(r)]);
+    write_labels(condition_, r, c, control.styles[size_t(r)], control.contents[size_t(r)], strength_);
   const ad::Matrix x = flow_.inverse_next(z, condition_, control.styles, state_);
   // Slide the context by one frame.
   if (tau > 0) {

@@ -17,6 +17,20 @@ struct FrameControl {
   std::vector<Eigen::Index> contents;
 };
 
+// How strongly generation is told each frame's labels: the values it writes in the style and
+// content one-hots of the flow's condition, where training always writes 1. Above 1 the
+// condition goes on past the label's, along the line from no label (zeros) through it, as
+// classifier-free guidance extrapolates; 1 is the model as trained. Encoding (encode_clip)
+// always writes 1.
+struct LabelStrength {
+  float style = 1.0f;
+  float content = 1.0f;
+};
+// flow-sample's default: the styles are recognised more often than at 1, along the Xia test
+// controls, designed paths and drawn paths alike, the bones a little further from their
+// lengths (README).
+inline constexpr LabelStrength kDefaultLabelStrength{1.5f, 1.0f};
+
 // Frame-by-frame generation of several sequences at once (they share the matrix products):
 // each new pose is the inverse flow of its latent under the context of the poses generated
 // before it and the displacements up to its own. The context starts as tau mean poses
@@ -25,7 +39,7 @@ struct FrameControl {
 // grow with the frame count.
 class Generator {
  public:
-  Generator(const Flow& flow, const Normalisation& normalisation, int sequences);
+  Generator(const Flow& flow, const Normalisation& normalisation, int sequences, LabelStrength strength = {});
 
   int sequences() const { return static_cast<int>(poses_.rows()); }
   // Before the first frame: the context of one sequence, the last tau poses (tau x 63) and
@@ -40,6 +54,7 @@ class Generator {
  private:
   const Flow& flow_;
   Normalisation normalisation_;
+  LabelStrength strength_;
   ad::Matrix poses_;          // rows x tau*63: the last tau poses, normalised, oldest first
   ad::Matrix displacements_;  // rows x tau*3: the last tau displacements, normalised
   ad::Matrix condition_;      // rows x condition_size: the workspace of next()

@@ -138,7 +138,7 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
                       static_cast<std::uint32_t>(k)};
     latents.emplace_back(flow.latent(), process, std::mt19937_64(seq));
   }
-  Generator generator(flow, model.info.normalisation, takes);
+  Generator generator(flow, model.info.normalisation, takes, options.label_strength);
   start_from_model(generator, model.info, takes, styles[0], contents[0]);
   // The warm-up frames repeat the control of frame 1 (or 0), then the control's own frames.
   const int warmup = warmup_frames(options.warmup_frames, config);

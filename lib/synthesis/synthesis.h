@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "formats/model_file.h"
+#include "model/generation.h"
 
 namespace svr {
 
@@ -27,6 +28,7 @@ inline constexpr double kDefaultSmoothingHz = 8.0;
 
 struct SampleOptions {
   float temperature = kDefaultTemperature;  // spread of the latents around their style's mean
+  LabelStrength label_strength = kDefaultLabelStrength;  // of the labels (model/generation.h)
   // Consecutive frames' latents follow the model's latent process (model/latent.h), or when
   // set an AR(1) of this correlation (0: independent draws, as in the paper).
   std::optional<float> latent_correlation;

@@ -49,6 +49,24 @@ print("ok")' "$CONTROL" motion.npz
   ! cmp -s a.json d.json
 }
 
+@test "--style-strength and --content-strength weigh the labels: 1.5 and 1 by default, recorded; 0 is a usage error" {
+  run -0 sample "$CONTROL" --seed 4 -o default.json
+  run -0 sample "$CONTROL" --seed 4 --style-strength 1.5 --content-strength 1 -o same.json
+  run -0 sample "$CONTROL" --seed 4 --style-strength 1 -o trained.json
+  run -0 sample "$CONTROL" --seed 4 --content-strength 2 -o content.json
+  cmp default.json same.json
+  ! cmp -s default.json trained.json
+  ! cmp -s default.json content.json
+  run -0 jq -e '.metadata["flow-sample"] | .style_strength == 1 and .content_strength == 1' trained.json
+  run -0 jq -e '.metadata["flow-sample"] | .style_strength == 1.5 and .content_strength == 2' content.json
+  for bad in "--style-strength 0" "--content-strength -1" "--style-strength 6" "--content-strength nan"; do
+    run --separate-stderr sample "$CONTROL" $bad -o bad.json
+    assert_failure 2
+    assert_usage_line "${bad% *}" "above 0, at most 5"
+    assert_no_output_file . bad.json
+  done
+}
+
 @test "latents follow the model's latent process; --latent-correlation 0 draws each frame on its own" {
   need_numpy
   run -0 py 'm = np.load(sys.argv[1]); assert m["latent_process"].shape in [(1,), (2,)], m.files; print("ok")' "$TINY"

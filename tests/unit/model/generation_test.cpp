@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "core/error.h"
@@ -104,6 +105,38 @@ TEST(Generator, SequencesGeneratedTogetherEqualThoseGeneratedAlone) {
       EXPECT_LT((alone[size_t(s)].next(z.row(s), one) - all.row(s)).cwiseAbs().maxCoeff(), 1e-4f);
     }
   }
+}
+
+TEST(Generator, WritesItsLabelStrengthsAsTheOneHotsOfTheCondition) {
+  Fixture f;
+  const FlowConfig& c = f.config;
+  const ad::Matrix z = random_matrix(1, c.pose_size, 7, 0.5f);
+  const Eigen::MatrixXf d = random_matrix(1, c.displacement_size, 8, 0.05f);
+  const LabelStrength strength{2.0f, 0.5f};
+  Generator generator(f.flow, f.normalisation, 1, strength);
+  const Eigen::MatrixXf pose = generator.next(z, {d, {1}, {0}});
+  // The first frame by hand: the mean pose standing still before it, the labels' one-hots
+  // holding the strengths.
+  ad::Matrix condition = ad::Matrix::Zero(1, c.condition_size());
+  const ad::Matrix still = normalised(Eigen::MatrixXf::Zero(1, c.displacement_size), f.normalisation, c.pose_size);
+  for (int k = 0; k < c.context_frames; ++k) condition.block(0, c.displacement_column(k), 1, c.displacement_size) = still;
+  condition.block(0, c.displacement_column(c.context_frames), 1, c.displacement_size) =
+      normalised(d, f.normalisation, c.pose_size);
+  condition(0, c.style_column(1)) = 2.0f;
+  condition(0, c.content_column(0)) = 0.5f;
+  const FlowInput input{{1, 1}, ad::constant(condition), {1}};
+  const Eigen::MatrixXf expected = denormalised(f.flow.inverse(ad::constant(z), input).value(), f.normalisation, 0);
+  EXPECT_LT((pose - expected).cwiseAbs().maxCoeff(), 1e-4f);
+  Generator as_trained(f.flow, f.normalisation, 1);
+  EXPECT_GT((as_trained.next(z, {d, {1}, {0}}) - pose).cwiseAbs().maxCoeff(), 1e-3f);
+}
+
+TEST(Generator, RejectsLabelStrengthsThatAreNotAbove0) {
+  Fixture f;
+  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {0.0f, 1.0f}), InputError);
+  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {1.0f, -1.0f}), InputError);
+  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {NAN, 1.0f}), InputError);
+  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {1.0f, INFINITY}), InputError);
 }
 
 TEST(Generator, RejectsLabelsOutsideTheModelAndMismatchedRows) {
