@@ -136,7 +136,8 @@ paper-table: $(EVAL_DATASET)
 	$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(FLOWSMM) --classifiers $(CLASSIFIERS) \
 	  $(PAPER_GENERATION) --json $(PAPER)/flowsmm.json
 	$(if $(LEAVE_OUT),$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(FLOWSMM) \
-	  --classifiers $(CLASSIFIERS) $(PAPER_GENERATION) --leave-out $(LEAVE_OUT) --json $(PAPER)/flowsmm-left-out.json)
+	  --classifiers $(CLASSIFIERS) $(PAPER_GENERATION) --leave-out $(LEAVE_OUT) \
+	  --json $(PAPER)/flowsmm-left-out.json)
 	$(foreach a,$(FOUND),$(BIN)/motion-eval -q --benchmark --dataset $(EVAL_DATASET) -m $(ABLATIONS)/$(a).npz \
 	  --classifiers $(CLASSIFIERS) $(PAPER_GENERATION) --json $(PAPER)/$(a).json &&) true
 	$(PYTHON) paper_table.py --out $(PAPER) --started $$(cat $(OUT)/paper-table.start) \

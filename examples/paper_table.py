@@ -89,10 +89,10 @@ lines.append("Made by `make -C examples paper-table` on %s, %s%s. motion-eval(1)
 lines.append("")
 source = args.dataset_source or first["dataset"]
 smoothing = first["options"].get("smoothing_hz", 0)
-# Reports made before flow-sample had label strengths generated at strength 1.
+# Reports made before generation had label strengths say none: they generated at 1.
+options = first["options"]
 strengths = ", the labels at strength %g (style) and %g (content)" % (
-    first["options"].get("style_strength", 1), first["options"].get("content_strength", 1)) \
-    if "style_strength" in first["options"] else ""
+    options["style_strength"], options["content_strength"]) if "style_strength" in options else ""
 lines.append("Test clips: the test split of `%s` (%d clips, %d frames at 30 fps; for the Xia data the "
              "official split, `aberman_test_files.txt`). Generation and transfer at temperature %g, "
              "%s%s, %d takes per test control, seed %d." % (
