@@ -59,9 +59,11 @@ _stylevr_bvh_import() {
     --stride) return 0 ;;
     --min-frames) return 0 ;;
     --split-seed) return 0 ;;
+    --stitch) return 0 ;;
+    --stitch-copies) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --joint-map\ -q\ --quiet\ --metres-per-unit\ --fps\ --style\ --content\ --contact-speed\ --contact-height\ --contact-hold-speed\ --dataset\ --test-list\ --test-fraction\ --window\ --stride\ --min-frames\ --no-mirror\ --no-reverse\ --split-seed -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --joint-map\ -q\ --quiet\ --metres-per-unit\ --fps\ --style\ --content\ --contact-speed\ --contact-height\ --contact-hold-speed\ --dataset\ --test-list\ --test-fraction\ --window\ --stride\ --min-frames\ --no-mirror\ --no-reverse\ --split-seed\ --stitch\ --stitch-copies -- "$cur")
     return 0
   fi
   _stylevr_compgen file '' bvh "$cur"

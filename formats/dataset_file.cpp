@@ -33,7 +33,8 @@ json options_json(const Dataset& d) {
   const DatasetOptions& o = d.options;
   return {{"dropped_frames", d.dropped_frames}, {"window", o.window}, {"stride", o.stride}, {"min_frames", o.min_frames},
           {"mirror", o.mirror}, {"reverse", o.reverse}, {"test_fraction", o.test_fraction},
-          {"seed", o.seed}};
+          {"seed", o.seed}, {"stitch_contents", o.stitch_contents}, {"stitch_copies", o.stitch_copies},
+          {"stitch_blend", o.stitch_blend}};
 }
 
 }  // namespace
@@ -121,7 +122,7 @@ Dataset decode(std::string_view bytes, const std::string& where) {
   for (size_t i = 0; i < names.size(); ++i) {
     if (style[i] < 0 || style[i] >= static_cast<int>(d.style_names.size()) || content[i] < 0 ||
         content[i] >= static_cast<int>(d.content_names.size()) || first[i] < 0 || count[i] < 1 ||
-        static_cast<long>(first[i]) + count[i] > frames || augmentation[i] < 0 || augmentation[i] > 3)
+        static_cast<long>(first[i]) + count[i] > frames || augmentation[i] < 0 || augmentation[i] > 7)
       throw InputError("clip " + std::to_string(i) + " ('" + names[i] + "') has labels or frames out of range", where);
     d.clips.push_back({names[i], style[i], content[i], test[i] != 0,
                        static_cast<Augmentation>(augmentation[i]), first[i], count[i]});
@@ -146,7 +147,8 @@ Dataset decode(std::string_view bytes, const std::string& where) {
   try {
     const json o = json::parse(get("options").to_strings(at + "options").at(0));
     d.options = {o.at("window"), o.at("stride"), o.at("min_frames"), o.at("mirror"), o.at("reverse"),
-                 o.at("test_fraction"), o.at("seed")};
+                 o.at("test_fraction"), o.at("seed"), o.value("stitch_contents", std::vector<std::string>{}),
+                 o.value("stitch_copies", 1), o.value("stitch_blend", 3)};
     d.dropped_frames = o.at("dropped_frames");
   } catch (const std::exception&) {
     throw InputError("options is not the JSON of the dataset options", at + "options");

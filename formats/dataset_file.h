@@ -2,7 +2,7 @@
 //   format "stylevr-dataset" (str), version (int32), fps (float64)
 //   style_names, content_names (str)
 //   clip_names (str, C), clip_style, clip_content, clip_first_frame, clip_frames (int32, C),
-//   clip_test, clip_augmentation (uint8, C: 0 none, 1 mirrored, 2 reversed, 3 both)
+//   clip_test, clip_augmentation (uint8, C: a bit set, 1 mirrored, 2 reversed, 4 stitched)
 //   poses (float32, N x 21 x 3, root-local), displacements (float32, N x 3),
 //   contacts (uint8, N x 4: left ankle, left toe, right ankle, right toe)
 //   windows (int32, W x 3: clip, start, length)

@@ -7,6 +7,8 @@
 #include <map>
 #include <set>
 
+#include "core/error.h"
+#include "core/text.h"
 #include "kinematics/augment.h"
 #include "kinematics/skeleton21.h"
 
@@ -87,6 +89,25 @@ Dataset build_dataset(const std::vector<LabelledClip>& clips, const DatasetOptio
 
   std::vector<std::pair<const Clip*, DatasetClip>> kept;
   std::deque<Clip> augmented;  // owns the augmented copies; `kept` points into it
+  // A training clip and its mirrored and reversed copies; `made` is 0 for a source clip and
+  // Augmentation::stitched for a stitched one.
+  auto keep_with_copies = [&](const Clip& clip, std::uint8_t made) {
+    const int frames = static_cast<int>(clip.num_frames());
+    DatasetClip entry{clip.name, index_of(dataset.style_names, clip.style), index_of(dataset.content_names, clip.content),
+                      false, static_cast<Augmentation>(made), 0, frames};
+    kept.emplace_back(&clip, entry);
+    auto add = [&](Clip copy, Augmentation how) {
+      augmented.push_back(std::move(copy));
+      entry.augmentation = static_cast<Augmentation>(made | static_cast<std::uint8_t>(how));
+      kept.emplace_back(&augmented.back(), entry);
+    };
+    if (options.mirror) add(mirror(clip), Augmentation::mirrored);
+    if (options.reverse) {
+      add(reverse_time(clip, clip_options), Augmentation::reversed);
+      if (options.mirror) add(mirror(augmented.back()), Augmentation::mirrored_reversed);
+    }
+  };
+  std::map<std::pair<std::string, std::string>, std::vector<const Clip*>> to_stitch;  // by (content, style)
   for (const LabelledClip& c : clips) {
     const int frames = static_cast<int>(c.clip.num_frames());
     if (frames < options.min_frames) {
@@ -94,25 +115,40 @@ Dataset build_dataset(const std::vector<LabelledClip>& clips, const DatasetOptio
       dataset.dropped_frames += frames;
       continue;
     }
-    DatasetClip entry{c.clip.name, index_of(dataset.style_names, c.clip.style),
-                      index_of(dataset.content_names, c.clip.content), c.test,
-                      Augmentation::none, 0, frames};
-    kept.emplace_back(&c.clip, entry);
-    if (c.test) continue;
-    if (options.mirror) {
-      augmented.push_back(mirror(c.clip));
-      entry.augmentation = Augmentation::mirrored;
-      kept.emplace_back(&augmented.back(), entry);
+    if (c.test) {
+      kept.emplace_back(&c.clip, DatasetClip{c.clip.name, index_of(dataset.style_names, c.clip.style),
+                                             index_of(dataset.content_names, c.clip.content), true,
+                                             Augmentation::none, 0, frames});
+      continue;
     }
-    if (options.reverse) {
-      augmented.push_back(reverse_time(c.clip, clip_options));
-      entry.augmentation = Augmentation::reversed;
-      kept.emplace_back(&augmented.back(), entry);
-      if (options.mirror) {
-        augmented.push_back(mirror(augmented.back()));
-        entry.augmentation = Augmentation::mirrored_reversed;
-        kept.emplace_back(&augmented.back(), entry);
+    keep_with_copies(c.clip, 0);
+    if (std::find(options.stitch_contents.begin(), options.stitch_contents.end(), c.clip.content) !=
+        options.stitch_contents.end())
+      to_stitch[{c.clip.content, c.clip.style}].push_back(&c.clip);
+  }
+  for (const std::string& content : options.stitch_contents)
+    if (std::find(dataset.content_names.begin(), dataset.content_names.end(), content) == dataset.content_names.end())
+      throw InputError("no clips of content '" + content + "' to stitch (contents: " + join(dataset.content_names, ", ") +
+                       ")");
+  for (auto& [labels, sources] : to_stitch) {
+    if (sources.size() < 2) continue;
+    std::sort(sources.begin(), sources.end(), [](const Clip* x, const Clip* y) { return x->name < y->name; });
+    for (int copy = 0; copy < options.stitch_copies; ++copy) {
+      std::vector<const Clip*> order = sources;
+      std::sort(order.begin(), order.end(), [&](const Clip* x, const Clip* y) {
+        return hash_name(x->name, options.seed + 1 + std::uint64_t(copy)) <
+               hash_name(y->name, options.seed + 1 + std::uint64_t(copy));
+      });
+      Clip chain = *order[0];
+      chain.name = "stitched " + std::to_string(copy + 1) + ": " + order[0]->name;
+      for (size_t k = 1; k < order.size(); ++k) {
+        const int search = static_cast<int>(std::min(order[k - 1]->num_frames(), order[k]->num_frames()) / 2);
+        const std::string name = chain.name + "+" + order[k]->name;
+        chain = stitch(chain, *order[k], options.stitch_blend, search, clip_options);
+        chain.name = name;
       }
+      augmented.push_back(std::move(chain));
+      keep_with_copies(augmented.back(), static_cast<std::uint8_t>(Augmentation::stitched));
     }
   }
 

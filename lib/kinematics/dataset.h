@@ -23,9 +23,22 @@ struct DatasetOptions {
   bool reverse = true;       // add time-reversed copies (and mirrored reversed ones)
   double test_fraction = 0.1;  // per style, when no test list is given
   std::uint64_t seed = 1;      // for the per-style test split
+  // Longer training clips of these contents: for each style, `stitch_copies` chains of all
+  // its training clips of the content, each chain in its own seeded order, joined by
+  // stitch() (kinematics/augment.h) with a crossfade of 2 * stitch_blend + 1 frames, the
+  // cuts in the later and earlier halves of the clips joined. They are added beside the
+  // clips they join, with their own mirrored and reversed copies.
+  std::vector<std::string> stitch_contents;
+  int stitch_copies = 1;
+  int stitch_blend = 3;
 };
 
-enum class Augmentation : std::uint8_t { none = 0, mirrored = 1, reversed = 2, mirrored_reversed = 3 };
+// How a training clip was made from the source clips: a bit set (1 mirrored, 2 reversed,
+// 4 stitched from several).
+enum class Augmentation : std::uint8_t {
+  none = 0, mirrored = 1, reversed = 2, mirrored_reversed = 3,
+  stitched = 4, stitched_mirrored = 5, stitched_reversed = 6, stitched_mirrored_reversed = 7
+};
 
 struct DatasetClip {
   std::string name;   // source file name

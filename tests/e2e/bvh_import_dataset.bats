@@ -176,6 +176,55 @@ print(o["window"], o["stride"], o["min_frames"], o["dropped_frames"], len(np.loa
   assert_output "16 4 40 228 6"
 }
 
+@test "--stitch run: each style's training runs joined into one longer clip, with its copies" {
+  need_numpy
+  build stitched.npz --dataset "$SYN" --stitch run
+  assert_summary_agrees stitched.npz
+  [[ $(check_value stitched.npz files) == 18 ]] || fail "stitched clips counted as imported files"
+  run -0 py 'z = np.load(sys.argv[1])
+names, aug, test = z["clip_names"], z["clip_augmentation"], z["clip_test"]
+frames, content = z["clip_frames"], z["clip_content"]
+run = list(z["content_names"]).index("run")
+sources = [i for i in range(len(names)) if aug[i] == 0 and content[i] == run]
+stitched = [i for i in range(len(names)) if aug[i] == 4]
+print(sorted(set(aug.tolist())), len(stitched), bool(all(content[stitched] == run)), bool(not test[stitched].any()))
+for i in stitched:
+    joined = str(names[i]).split(": ", 1)[1].split("+")
+    style = str(names[i]).split(": ")[1].split("_")[0]
+    train = sorted(str(names[k]) for k in sources if not test[k] and str(names[k]).startswith(style + "_"))
+    longest = max(frames[k] for k in sources if str(names[k]) in train)
+    print(str(names[i]).startswith("stitched 1: "), sorted(joined) == train, bool(frames[i] > longest))
+print(json.loads(str(z["options"]))["stitch_contents"])' stitched.npz
+  assert_line --index 0 "[0, 1, 2, 3, 4, 5, 6, 7] 3 True True"
+  for i in 1 2 3; do assert_line --index $i "True True True"; done
+  assert_line --index 4 "['run']"
+  # Without --stitch the dataset is what it was: no stitched clips.
+  build plain.npz --dataset "$SYN"
+  run -0 py 'print(int((np.load(sys.argv[1])["clip_augmentation"] >= 4).sum()))' plain.npz
+  assert_output "0"
+}
+
+@test "--stitch-copies 2 joins each style's runs in two orders; the same command gives the same bytes" {
+  need_numpy
+  build two.npz --dataset "$SYN" --stitch run --stitch-copies 2
+  build again.npz --dataset "$SYN" --stitch run --stitch-copies 2
+  cmp "$T/two.npz" "$T/again.npz"
+  run -0 py 'z = np.load(sys.argv[1]); names = [str(n) for n in z["clip_names"][z["clip_augmentation"] == 4]]
+print(len(names), sum(n.startswith("stitched 2: ") for n in names))' two.npz
+  assert_output "6 3"
+}
+
+@test "--stitch of a content the folder lacks fails with one line naming the contents; no file" {
+  run -1 --separate-stderr bvh_import --dataset "$SYN" --stitch run,kick -o "$T/bad.npz"
+  assert_output ""
+  [[ $stderr == "bvh-import: error: no clips of content 'kick' to stitch (contents: run, walk)" ]] || fail "stderr: $stderr"
+  [[ ! -e $T/bad.npz ]] || fail "a file was written"
+  run -2 --separate-stderr bvh_import --dataset "$SYN" --stitch run --stitch-copies 0 -o "$T/bad.npz"
+  [[ $(printf '%s\n' "$stderr" | wc -l) == 1 && $stderr == bvh-import:*--stitch-copies* ]] || fail "stderr: $stderr"
+  run -2 --separate-stderr bvh_import --stitch run "$SYN/neutral_13_000.bvh"
+  [[ $stderr == bvh-import:*--dataset* ]] || fail "stderr: $stderr"
+}
+
 # --- the shared data ------------------------------------------------------------------------
 
 @test "--dataset on mocap_xia: the official test list, 56 test clips, summary agrees with the NPZ" {
@@ -197,6 +246,19 @@ print(o["window"], o["stride"], o["min_frames"], o["dropped_frames"], len(np.loa
   kept=$(check_value xia.npz files)
   dropped=$(sed -n 's/^clips: .* \([0-9]*\) dropped.*/\1/p' xia.npz.log)
   [[ $((kept + dropped)) == 572 ]] || fail "$kept kept + $dropped dropped != 572 files"
+}
+
+@test "--dataset on mocap_xia --stitch run: one run a style, longer than any Xia run, no test clip in it" {
+  need_xia
+  need_numpy
+  build xia_stitched.npz --dataset "$XIA" --stitch run
+  assert_summary_agrees xia_stitched.npz
+  run -0 py 'z = np.load(sys.argv[1]); s = z["clip_augmentation"] == 4
+test = set(str(n) for n in z["clip_names"][z["clip_test"] == 1])
+joined = [p for n in z["clip_names"][s] for p in str(n).split(": ", 1)[1].split("+")]
+print(int(s.sum()), int(z["clip_frames"][s].min()) > 58, len(joined), bool(test.isdisjoint(joined)))' xia_stitched.npz
+  # 72 Xia runs: 8 in the test split, 3 dropped as shorter than 16 frames.
+  assert_output "8 True 61 True"
 }
 
 @test "--dataset on mocap_xia is deterministic" {

@@ -9,7 +9,7 @@
 namespace svr {
 namespace {
 
-Dataset small_dataset() {
+Dataset small_dataset(const DatasetOptions& dataset_options = {}) {
   std::vector<LabelledClip> clips;
   for (int i = 0; i < 4; ++i) {
     SyntheticGait gait;
@@ -26,7 +26,7 @@ Dataset small_dataset() {
   options.style = "old";
   options.content = "run";
   clips.push_back({import_bvh(synthetic_gait(tiny), "tiny.bvh", options), false});
-  return build_dataset(clips, DatasetOptions{});
+  return build_dataset(clips, dataset_options);
 }
 
 TEST(DatasetFile, RoundTrip) {
@@ -50,6 +50,24 @@ TEST(DatasetFile, RoundTrip) {
   EXPECT_EQ(back.dropped_clips, std::vector<std::string>{"tiny.bvh"});
   EXPECT_EQ(summarize(back), summarize(d));
   EXPECT_EQ(dataset_file::encode(back).size(), bytes.size());
+}
+
+TEST(DatasetFile, RoundTripOfStitchedClipsAndTheirOptions) {
+  DatasetOptions options;
+  options.stitch_contents = {"walk"};
+  options.stitch_copies = 2;
+  const Dataset d = small_dataset(options);
+  const Dataset back = dataset_file::decode(dataset_file::encode(d), "ds.npz");
+  int stitched = 0;
+  for (size_t c = 0; c < d.clips.size(); ++c) {
+    EXPECT_EQ(back.clips[c].augmentation, d.clips[c].augmentation);
+    EXPECT_EQ(back.clips[c].name, d.clips[c].name);
+    stitched += static_cast<int>(d.clips[c].augmentation) >= static_cast<int>(Augmentation::stitched);
+  }
+  EXPECT_EQ(stitched, 2 * 4);  // proud's two training walks (old has one) in two orders, four copies each
+  EXPECT_EQ(back.options.stitch_contents, options.stitch_contents);
+  EXPECT_EQ(back.options.stitch_copies, 2);
+  EXPECT_EQ(back.options.stitch_blend, options.stitch_blend);
 }
 
 TEST(DatasetFile, RejectsOtherFilesAndTruncation) {

@@ -4,6 +4,7 @@
 
 #include <set>
 
+#include "core/error.h"
 #include "formats/bvh_import.h"
 #include "formats/synthetic_bvh.h"
 
@@ -64,6 +65,39 @@ TEST(Dataset, AugmentationAppliesToTrainingClipsOnly) {
   EXPECT_EQ(test, 1);
   // With mirrored copies, the mean sideways position of the hips is zero.
   EXPECT_NEAR(d.mean(0), 0.0, 1e-9);
+}
+
+TEST(Dataset, StitchedClipsJoinEachStylesTrainingClipsOfTheContent) {
+  std::vector<LabelledClip> clips = {clip_of(40, "old", false), clip_of(30, "old", false), clip_of(36, "old", false),
+                                     clip_of(44, "old", true), clip_of(40, "proud", false), clip_of(30, "proud", false)};
+  DatasetOptions options;
+  options.mirror = options.reverse = false;
+  options.stitch_contents = {"walk"};
+  const Dataset d = build_dataset(clips, options);
+  std::vector<const DatasetClip*> stitched;
+  for (const DatasetClip& c : d.clips)
+    if (c.augmentation == Augmentation::stitched) stitched.push_back(&c);
+  ASSERT_EQ(stitched.size(), 2u);  // one a style
+  EXPECT_EQ(d.clips.size(), clips.size() + 2);
+  for (const DatasetClip* c : stitched) {
+    EXPECT_FALSE(c->test);
+    EXPECT_EQ(c->name.rfind("stitched 1: ", 0), 0u) << c->name;
+    EXPECT_GT(c->num_frames, 40) << c->name;
+  }
+  // Three old clips joined into one longer than the two longest; the test clip is not in it.
+  const DatasetClip& old = *stitched[d.style_names[size_t(stitched[0]->style)] == "old" ? 0 : 1];
+  EXPECT_GT(old.num_frames, 76);
+  EXPECT_EQ(old.name.find("old44.bvh"), std::string::npos) << old.name;
+
+  options.mirror = options.reverse = true;
+  options.stitch_copies = 2;
+  int copies = 0;
+  for (const DatasetClip& c : build_dataset(clips, options).clips)
+    copies += (static_cast<int>(c.augmentation) & static_cast<int>(Augmentation::stitched)) != 0;
+  EXPECT_EQ(copies, 2 * 2 * 4);  // two orders a style, each with its mirrored and reversed copies
+
+  options.stitch_contents = {"run"};
+  EXPECT_THROW(build_dataset(clips, options), InputError);
 }
 
 TEST(Dataset, PerStyleSplitIsSeededAndIndependentOfOrder) {
