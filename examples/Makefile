@@ -11,7 +11,7 @@ OUT  ?= out
 
 XIA := $(DATA)/mocap_xia
 
-.PHONY: demo default-model remeasure speeds ablations ablations-more drawn-paths classifiers paper-table clean
+.PHONY: demo default-model stitched-model remeasure speeds ablations ablations-more drawn-paths classifiers paper-table clean
 demo: | $(OUT)
 ifneq ($(wildcard $(XIA)/proud_01_000.bvh),)
 	$(BIN)/bvh-import $(XIA)/proud_01_000.bvh -o $(OUT)/proud_walk.json
@@ -44,6 +44,16 @@ default-model: | $(OUT)
 	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
 	$(TRAIN) --checkpoint $(OUT)/default.ckpt.npz $(if $(RESUME),--resume $(OUT)/default.ckpt.npz) \
 	  --log models/default.log.jsonl -o models/default.npz
+
+# A model on longer training clips: the default recipe on windows of 64 frames, 16 a step
+# (as many modelled frames a step), with each style's training walks and runs also stitched
+# into longer clips (bvh-import(1), --stitch). Measured against the default model in the
+# README ("Longer training clips"); not committed. 26 minutes alone on two cores.
+stitched-model: | $(OUT)
+	$(BIN)/bvh-import -q --dataset $(XIA) --stitch run,walk --window 64 -o $(OUT)/xia-dataset-stitched.npz
+	$(BIN)/flow-train $(OUT)/xia-dataset-stitched.npz --window 64 --batch-size 16 --steps $(TRAIN_STEPS) \
+	  --checkpoint-every 500 --checkpoint $(OUT)/stitched.ckpt.npz $(if $(RESUME),--resume $(OUT)/stitched.ckpt.npz) \
+	  --log $(OUT)/stitched.log.jsonl -o $(OUT)/stitched.npz
 
 # The default model's gait cadence and latent process, measured again on the official Xia
 # training split by this release's flow-train (--remeasure), without training: training
