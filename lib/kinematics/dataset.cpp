@@ -93,8 +93,8 @@ Dataset build_dataset(const std::vector<LabelledClip>& clips, const DatasetOptio
   // Augmentation::stitched for a stitched one.
   auto keep_with_copies = [&](const Clip& clip, std::uint8_t made) {
     const int frames = static_cast<int>(clip.num_frames());
-    DatasetClip entry{clip.name, index_of(dataset.style_names, clip.style), index_of(dataset.content_names, clip.content),
-                      false, static_cast<Augmentation>(made), 0, frames};
+    DatasetClip entry{clip.name, index_of(dataset.style_names, clip.style),
+                      index_of(dataset.content_names, clip.content), false, static_cast<Augmentation>(made), 0, frames};
     kept.emplace_back(&clip, entry);
     auto add = [&](Clip copy, Augmentation how) {
       augmented.push_back(std::move(copy));
@@ -128,8 +128,8 @@ Dataset build_dataset(const std::vector<LabelledClip>& clips, const DatasetOptio
   }
   for (const std::string& content : options.stitch_contents)
     if (std::find(dataset.content_names.begin(), dataset.content_names.end(), content) == dataset.content_names.end())
-      throw InputError("no clips of content '" + content + "' to stitch (contents: " + join(dataset.content_names, ", ") +
-                       ")");
+      throw InputError("no clips of content '" + content + "' to stitch (contents: " +
+                       join(dataset.content_names, ", ") + ")");
   for (auto& [labels, sources] : to_stitch) {
     if (sources.size() < 2) continue;
     std::sort(sources.begin(), sources.end(), [](const Clip* x, const Clip* y) { return x->name < y->name; });

@@ -217,7 +217,8 @@ print(len(names), sum(n.startswith("stitched 2: ") for n in names))' two.npz
 @test "--stitch of a content the folder lacks fails with one line naming the contents; no file" {
   run -1 --separate-stderr bvh_import --dataset "$SYN" --stitch run,kick -o "$T/bad.npz"
   assert_output ""
-  [[ $stderr == "bvh-import: error: no clips of content 'kick' to stitch (contents: run, walk)" ]] || fail "stderr: $stderr"
+  [[ $stderr == "bvh-import: error: no clips of content 'kick' to stitch (contents: run, walk)" ]] ||
+    fail "stderr: $stderr"
   [[ ! -e $T/bad.npz ]] || fail "a file was written"
   run -2 --separate-stderr bvh_import --dataset "$SYN" --stitch run --stitch-copies 0 -o "$T/bad.npz"
   [[ $(printf '%s\n' "$stderr" | wc -l) == 1 && $stderr == bvh-import:*--stitch-copies* ]] || fail "stderr: $stderr"

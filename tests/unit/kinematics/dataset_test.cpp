@@ -68,8 +68,9 @@ TEST(Dataset, AugmentationAppliesToTrainingClipsOnly) {
 }
 
 TEST(Dataset, StitchedClipsJoinEachStylesTrainingClipsOfTheContent) {
-  std::vector<LabelledClip> clips = {clip_of(40, "old", false), clip_of(30, "old", false), clip_of(36, "old", false),
-                                     clip_of(44, "old", true), clip_of(40, "proud", false), clip_of(30, "proud", false)};
+  std::vector<LabelledClip> clips = {clip_of(40, "old", false),   clip_of(30, "old", false),
+                                     clip_of(36, "old", false),   clip_of(44, "old", true),
+                                     clip_of(40, "proud", false), clip_of(30, "proud", false)};
   DatasetOptions options;
   options.mirror = options.reverse = false;
   options.stitch_contents = {"walk"};
