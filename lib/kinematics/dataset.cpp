@@ -29,6 +29,12 @@ std::uint64_t hash_name(const std::string& name, std::uint64_t seed) {
   return splitmix64(h ^ splitmix64(seed));
 }
 
+// A seeded order of names, independent of the order they come in.
+bool seeded_before(const std::string& a, const std::string& b, std::uint64_t seed) {
+  const std::uint64_t ha = hash_name(a, seed), hb = hash_name(b, seed);
+  return ha != hb ? ha < hb : a < b;
+}
+
 std::vector<std::string> sorted_unique(std::vector<std::string> names) {
   std::sort(names.begin(), names.end());
   names.erase(std::unique(names.begin(), names.end()), names.end());
@@ -62,10 +68,8 @@ std::vector<bool> split_by_style(const std::vector<std::string>& names,
   for (size_t i = 0; i < names.size(); ++i) by_style[styles[i]].push_back(i);
   std::vector<bool> test(names.size(), false);
   for (auto& [style, members] : by_style) {
-    std::sort(members.begin(), members.end(), [&](size_t a, size_t b) {
-      const std::uint64_t ha = hash_name(names[a], seed), hb = hash_name(names[b], seed);
-      return ha != hb ? ha < hb : names[a] < names[b];
-    });
+    std::sort(members.begin(), members.end(),
+              [&](size_t a, size_t b) { return seeded_before(names[a], names[b], seed); });
     size_t count = static_cast<size_t>(std::ceil(fraction * static_cast<double>(members.size())));
     if (fraction <= 0.0 || members.size() < 2) count = 0;
     else count = std::clamp<size_t>(count, 1, members.size() - 1);
@@ -87,14 +91,22 @@ Dataset build_dataset(const std::vector<LabelledClip>& clips, const DatasetOptio
   dataset.style_names = sorted_unique(styles);
   dataset.content_names = sorted_unique(contents);
 
+  for (const std::string& content : options.stitch_contents)
+    if (std::find(dataset.content_names.begin(), dataset.content_names.end(), content) == dataset.content_names.end())
+      throw InputError("no clips of content '" + content + "' to stitch (contents: " +
+                       join(dataset.content_names, ", ") + ")");
+
   std::vector<std::pair<const Clip*, DatasetClip>> kept;
   std::deque<Clip> augmented;  // owns the augmented copies; `kept` points into it
+  auto entry_of = [&](const Clip& clip, bool test, std::uint8_t made) {
+    return DatasetClip{clip.name, index_of(dataset.style_names, clip.style),
+                       index_of(dataset.content_names, clip.content), test, static_cast<Augmentation>(made), 0,
+                       static_cast<int>(clip.num_frames())};
+  };
   // A training clip and its mirrored and reversed copies; `made` is 0 for a source clip and
   // Augmentation::stitched for a stitched one.
   auto keep_with_copies = [&](const Clip& clip, std::uint8_t made) {
-    const int frames = static_cast<int>(clip.num_frames());
-    DatasetClip entry{clip.name, index_of(dataset.style_names, clip.style),
-                      index_of(dataset.content_names, clip.content), false, static_cast<Augmentation>(made), 0, frames};
+    DatasetClip entry = entry_of(clip, false, made);
     kept.emplace_back(&clip, entry);
     auto add = [&](Clip copy, Augmentation how) {
       augmented.push_back(std::move(copy));
@@ -116,9 +128,7 @@ Dataset build_dataset(const std::vector<LabelledClip>& clips, const DatasetOptio
       continue;
     }
     if (c.test) {
-      kept.emplace_back(&c.clip, DatasetClip{c.clip.name, index_of(dataset.style_names, c.clip.style),
-                                             index_of(dataset.content_names, c.clip.content), true,
-                                             Augmentation::none, 0, frames});
+      kept.emplace_back(&c.clip, entry_of(c.clip, true, 0));
       continue;
     }
     keep_with_copies(c.clip, 0);
@@ -126,27 +136,21 @@ Dataset build_dataset(const std::vector<LabelledClip>& clips, const DatasetOptio
         options.stitch_contents.end())
       to_stitch[{c.clip.content, c.clip.style}].push_back(&c.clip);
   }
-  for (const std::string& content : options.stitch_contents)
-    if (std::find(dataset.content_names.begin(), dataset.content_names.end(), content) == dataset.content_names.end())
-      throw InputError("no clips of content '" + content + "' to stitch (contents: " +
-                       join(dataset.content_names, ", ") + ")");
   for (auto& [labels, sources] : to_stitch) {
     if (sources.size() < 2) continue;
-    std::sort(sources.begin(), sources.end(), [](const Clip* x, const Clip* y) { return x->name < y->name; });
     for (int copy = 0; copy < options.stitch_copies; ++copy) {
       std::vector<const Clip*> order = sources;
-      std::sort(order.begin(), order.end(), [&](const Clip* x, const Clip* y) {
-        return hash_name(x->name, options.seed + 1 + std::uint64_t(copy)) <
-               hash_name(y->name, options.seed + 1 + std::uint64_t(copy));
-      });
+      const std::uint64_t seed = options.seed + 1 + std::uint64_t(copy);
+      std::sort(order.begin(), order.end(),
+                [&](const Clip* x, const Clip* y) { return seeded_before(x->name, y->name, seed); });
       Clip chain = *order[0];
-      chain.name = "stitched " + std::to_string(copy + 1) + ": " + order[0]->name;
+      std::string name = "stitched " + std::to_string(copy + 1) + ": " + order[0]->name;
       for (size_t k = 1; k < order.size(); ++k) {
         const int search = static_cast<int>(std::min(order[k - 1]->num_frames(), order[k]->num_frames()) / 2);
-        const std::string name = chain.name + "+" + order[k]->name;
         chain = stitch(chain, *order[k], options.stitch_blend, search, clip_options);
-        chain.name = name;
+        name += "+" + order[k]->name;
       }
+      chain.name = name;
       augmented.push_back(std::move(chain));
       keep_with_copies(augmented.back(), static_cast<std::uint8_t>(Augmentation::stitched));
     }
