@@ -64,6 +64,11 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint-every", session.checkpoint_every, "Steps between checkpoints")
       ->capture_default_str()->check(CLI::Range(1, 10000000));
   app.add_option("--resume", session.resume, "Continue from this checkpoint");
+  app.add_option("--init", session.init,
+                 "Model file to fine-tune: its flow and normalisation to start from, with a new schedule")
+      ->type_name("MODEL")
+      ->excludes("--resume", "--preset", "--latent", "--single-actnorm", "--content-actnorm", "--global-attention",
+                 "--no-linear-step", "--no-gait-clock");
   app.add_option("--log", session.log, "Training log, one JSON object a line");
   app.add_option("--evaluate-every", session.evaluate_every, "Steps between test NLL evaluations")
       ->capture_default_str()->check(CLI::Range(1, 10000000));
@@ -80,7 +85,7 @@ int main(int argc, char** argv) {
                  "Do not train: write MODEL again with its gait cadence and latent process measured on the "
                  "dataset by this release")
       ->type_name("MODEL")
-      ->excludes(app.get_option("--resume"));
+      ->excludes(app.get_option("--resume"), app.get_option("--init"));
 
   return tool.run(argc, argv, [&] {
     cli::refuse_binary_terminal(tool.options.output);

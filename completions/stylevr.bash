@@ -156,6 +156,7 @@ _stylevr_flow_train() {
     --checkpoint) _stylevr_compgen file '' '' "$cur"; return 0 ;;
     --checkpoint-every) return 0 ;;
     --resume) return 0 ;;
+    --init) _stylevr_compgen file '' '' "$cur"; return 0 ;;
     --log) return 0 ;;
     --evaluate-every) return 0 ;;
     --max-minutes) return 0 ;;
@@ -164,7 +165,7 @@ _stylevr_flow_train() {
     --remeasure) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --content-actnorm\ --global-attention\ --no-linear-step\ --no-gait-clock\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --foot-contact-weight\ --bone-length-weight\ --context-dropout\ --context-noise\ --rollout\ --free-rollout\ --content-balance\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --log\ --evaluate-every\ --max-minutes\ --divergence-margin\ --stop-after\ --remeasure -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --content-actnorm\ --global-attention\ --no-linear-step\ --no-gait-clock\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --foot-contact-weight\ --bone-length-weight\ --context-dropout\ --context-noise\ --rollout\ --free-rollout\ --content-balance\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --init\ --log\ --evaluate-every\ --max-minutes\ --divergence-margin\ --stop-after\ --remeasure -- "$cur")
     return 0
   fi
   _stylevr_compgen file '' '' "$cur"

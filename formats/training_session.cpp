@@ -19,9 +19,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using Json = nlohmann::ordered_json;
 
-std::string read_file(const std::string& path) {
+std::string read_file(const std::string& path, const std::string& what) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot open checkpoint", path);
+  if (!in) throw InputError("cannot open the " + what, path);
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
@@ -51,20 +51,32 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
   LoadedModel model;
   std::optional<TrainerState> resumed;
   if (!options.resume.empty()) {
-    model = model_file::decode(read_file(options.resume), options.resume);
+    model = model_file::decode(read_file(options.resume, "checkpoint"), options.resume);
     if (!model.trainer_state) throw InputError("is a model file, not a checkpoint", options.resume);
     if (model.info.style_names != data.style_names || model.info.content_names != data.content_names)
       throw InputError("checkpoint was trained on other labels than this dataset's", options.resume);
     resumed = std::move(model.trainer_state);
+  } else if (!options.init.empty()) {
+    model = model_file::decode(read_file(options.init, "model"), options.init);
+    if (model.info.style_names != data.style_names || model.info.content_names != data.content_names)
+      throw InputError("was trained on other labels than this dataset's", options.init);
+    model.trainer_state.reset();
   } else {
     FlowConfig config = options.config;
     config.num_styles = static_cast<int>(data.style_names.size());
     config.num_contents = static_cast<int>(data.content_names.size());
     model.flow = std::make_unique<Flow>(config);
   }
-  const Dataset dataset = control_dataset(data, model.flow->config());
+  // The model a fine-tuning run started from, kept through its checkpoints.
+  const std::string init = resumed ? model.info.training.value("init", std::string()) : options.init;
+  Dataset dataset = control_dataset(data, model.flow->config());
+  if (!init.empty()) {
+    // The flow has learnt the normalised units of its first training: the new data are seen in them.
+    dataset.mean = model.info.normalisation.mean.cast<double>();
+    dataset.std = model.info.normalisation.std.cast<double>();
+  }
   if (!resumed) {
-    model.info.preset = options.preset;
+    if (init.empty()) model.info.preset = options.preset;
     model.info.style_names = dataset.style_names;
     model.info.content_names = dataset.content_names;
     model.info.normalisation = normalisation_of(dataset);
@@ -76,7 +88,7 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
     trainer.optimizer().load_state({resumed->adam_step, resumed->adam_first, resumed->adam_second});
     trainer.restore(resumed->adam_step, resumed->sampler);
     progress << "flow-train: resuming at step " << resumed->adam_step << "\n";
-  } else {
+  } else if (init.empty()) {
     trainer.initialize();
   }
   std::ofstream log;
@@ -107,6 +119,7 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
                            {"rollout", options.train.rollout},
                            {"seed", options.train.seed},
                            {"windows", dataset.windows.size()}};
+    if (!init.empty()) model.info.training["init"] = init;
   };
   DivergenceGuard guard(options.divergence_margin);
   if (resumed) guard.restore(resumed->guard_best);

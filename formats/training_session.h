@@ -30,6 +30,9 @@ struct SessionOptions {
   std::string checkpoint;          // path; empty: no checkpoints
   int checkpoint_every = 200;
   std::string resume;              // a checkpoint to continue from
+  // A model file (or checkpoint) whose flow and normalisation training starts from, with a
+  // new optimiser and schedule (fine-tuning); the flow's architecture is the model's.
+  std::string init;
   std::string log;                 // JSON-lines log path; empty: none
   int log_every = 20;
   int evaluate_every = 100;        // test NLL every this many steps
@@ -39,7 +42,9 @@ struct SessionOptions {
   double divergence_margin = 1000;  // DivergenceGuard's margin (nats a frame); 0: no guard
 };
 
-// `write_file(path, bytes)` writes atomically. Returns the trained model.
+// `write_file(path, bytes)` writes atomically. Returns the trained model. With `init`, the
+// dataset must have the model's labels (InputError otherwise); the flow is not initialised
+// again, and the data are normalised by the model's statistics, not the dataset's.
 LoadedModel train_model(const Dataset& dataset, const std::string& dataset_name, const SessionOptions& options,
                       std::ostream& progress, const std::function<void(const std::string&, const std::string&)>& write_file);
 

@@ -129,6 +129,59 @@ print("ok")' model.npz again.npz
   assert_failure 2
 }
 
+@test "--init fine-tunes a model: its flow and normalisation to start from, recorded, resumable" {
+  need_numpy
+  run -0 train "$DATASET" --steps 3 -q -o first.npz
+  # Other data of the same labels, whose own statistics differ: the synthetic walks stitched.
+  run -0 "$SVR_BIN/bvh-import" -q --dataset "$SYN" --window 16 --stitch walk -o more.npz
+  tune() { "$SVR_BIN/flow-train" more.npz --window 16 --batch-size 4 --init first.npz --learning-rate 1e-4 "$@"; }
+  run --separate-stderr tune --steps 4 -o tuned.npz
+  assert_success
+  run -0 py '
+first, tuned = np.load(sys.argv[1]), np.load(sys.argv[2])
+for k in ("normalisation_mean", "normalisation_std", "config"):
+    assert np.array_equal(first[k], tuned[k]), k
+training = json.loads(str(tuned["training"]))
+assert training["init"] == "first.npz" and training["steps"] == 4, training
+assert not np.array_equal(first["param/steps.0.linear.lower"], tuned["param/steps.0.linear.lower"])
+print("ok")' first.npz tuned.npz
+  assert_output ok
+  run -0 tune --steps 4 --stop-after 2 -q --checkpoint run.ckpt -o half.npz
+  run -0 "$SVR_BIN/flow-train" more.npz --window 16 --batch-size 4 --learning-rate 1e-4 --steps 4 -q \
+    --resume run.ckpt -o resumed.npz
+  cmp tuned.npz resumed.npz
+}
+
+@test "--init starts where the model ended: step 0's test NLL is the model's own" {
+  run -0 train "$DATASET" --steps 3 -q -o first.npz
+  run --separate-stderr "$SVR_BIN/flow-train" "$DATASET" --window 16 --batch-size 4 --init first.npz --steps 1 \
+    -o tuned.npz
+  assert_success
+  run -0 py '
+import re
+first = json.loads(str(np.load(sys.argv[1])["training"]))["final_test_nll"]
+start = float(re.search(r"step 0 \(initialised\)  test nll (\S+)", sys.argv[2]).group(1))
+assert abs(start - first) < 1e-4 * abs(first), (start, first)
+print("ok")' first.npz "$stderr"
+  assert_output ok
+}
+
+@test "--init refuses a model of other labels, a missing file, and the architecture options" {
+  run -0 train "$DATASET" --steps 1 -q -o first.npz
+  run -0 "$SVR_BIN/bvh-import" -q --dataset "$SYN" --window 16 --style other -o other.npz
+  run --separate-stderr "$SVR_BIN/flow-train" other.npz --window 16 --init first.npz -o out.npz
+  assert_failure 1
+  assert_error_line "first.npz" "other labels"
+  run --separate-stderr "$SVR_BIN/flow-train" "$DATASET" --window 16 --init missing.npz -o out.npz
+  assert_failure 1
+  assert_error_line "missing.npz"
+  run --separate-stderr "$SVR_BIN/flow-train" "$DATASET" --init first.npz --preset tiny -o out.npz
+  assert_failure 2
+  run --separate-stderr "$SVR_BIN/flow-train" "$DATASET" --init first.npz --resume first.npz -o out.npz
+  assert_failure 2
+  assert_no_output_file . out.npz
+}
+
 @test "a run that diverges stops: exit 1, one line, no model file, the checkpoint from before it kept" {
   need_numpy
   # At 20 times the default learning rate the tiny model's loss jumps from -377 to 800 and

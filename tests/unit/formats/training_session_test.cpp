@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/error.h"
 #include "formats/bvh_import.h"
 #include "formats/synthetic_bvh.h"
 #include "model/training.h"
@@ -97,6 +98,37 @@ TEST(TrainingSession, ResumingGivesTheUninterruptedResult) {
     EXPECT_EQ(entries[i].at("train_nll"), straight_log[i].at("train_nll")) << "step " << i;
     EXPECT_GE(entries[i].at("wall_seconds").get<double>(), entries[i - 1].at("wall_seconds").get<double>());
   }
+}
+
+TEST(TrainingSession, FineTuningStartsFromTheModelInItsUnits) {
+  const std::string folder = testing::TempDir() + "/training_fine_tuning";
+  std::filesystem::create_directories(folder);
+  const Dataset dataset = synthetic_dataset();
+  std::ostringstream progress;
+  SessionOptions first = tiny_session(folder, 3);
+  first.checkpoint.clear();
+  first.log.clear();
+  const LoadedModel model = train_model(dataset, "synthetic", first, progress, write);
+  write(folder + "/first.npz", model_file::encode(model.info, *model.flow));
+  // Other data of the same labels: the clips shifted, so that their statistics differ.
+  Dataset other = dataset;
+  other.mean.array() += 0.1;
+  SessionOptions tune = first;
+  tune.init = folder + "/first.npz";
+  tune.train.steps = 1;
+  progress.str("");
+  const LoadedModel tuned = train_model(other, "other", tune, progress, write);
+  EXPECT_EQ(tuned.info.normalisation.mean, model.info.normalisation.mean);
+  EXPECT_EQ(tuned.info.normalisation.std, model.info.normalisation.std);
+  EXPECT_EQ(tuned.info.training.at("init"), tune.init);
+  // Step 0 is the model as it was: its test NLL, not an initialised flow's.
+  progress.str("");
+  train_model(dataset, "synthetic", tune, progress, write);
+  const double start = std::stod(progress.str().substr(progress.str().find("test nll ") + 9));
+  EXPECT_NEAR(start, model.info.training["final_test_nll"].get<double>(), 1e-3);
+  Dataset relabelled = dataset;
+  relabelled.style_names[0] = "other";
+  EXPECT_THROW(train_model(relabelled, "relabelled", tune, progress, write), InputError);
 }
 
 // The data-dependent start (identity couplings) does not depend on which frames attend to
