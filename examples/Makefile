@@ -49,9 +49,11 @@ default-model: | $(OUT)
 # (as many modelled frames a step), with each style's training walks and runs also stitched
 # into longer clips (bvh-import(1), --stitch). Measured against the default model in the
 # README ("Longer training clips"); not committed. 26 minutes alone on two cores.
+# STITCHED_OPTIONS, more options of flow-train (the README's --continuity-weight 600).
+STITCHED_OPTIONS ?=
 stitched-model: | $(OUT)
 	$(BIN)/bvh-import -q --dataset $(XIA) --stitch run,walk --window 64 -o $(OUT)/xia-dataset-stitched.npz
-	$(BIN)/flow-train $(OUT)/xia-dataset-stitched.npz --window 64 --batch-size 16 --steps $(TRAIN_STEPS) \
+	$(BIN)/flow-train $(OUT)/xia-dataset-stitched.npz --window 64 --batch-size 16 --steps $(TRAIN_STEPS) $(STITCHED_OPTIONS) \
 	  --checkpoint-every 500 --checkpoint $(OUT)/stitched.ckpt.npz $(if $(RESUME),--resume $(OUT)/stitched.ckpt.npz) \
 	  --log $(OUT)/stitched.log.jsonl -o $(OUT)/stitched.npz
 
