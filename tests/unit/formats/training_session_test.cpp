@@ -47,6 +47,15 @@ SessionOptions tiny_session(const std::string& folder, int steps) {
   return s;
 }
 
+// tiny_session in a folder of its own, without checkpoints or a log.
+SessionOptions unlogged_session(const std::string& folder, int steps) {
+  std::filesystem::create_directories(folder);
+  SessionOptions s = tiny_session(folder, steps);
+  s.checkpoint.clear();
+  s.log.clear();
+  return s;
+}
+
 void write(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 TEST(TrainingSession, ResumingGivesTheUninterruptedResult) {
@@ -102,12 +111,9 @@ TEST(TrainingSession, ResumingGivesTheUninterruptedResult) {
 
 TEST(TrainingSession, FineTuningStartsFromTheModelInItsUnits) {
   const std::string folder = testing::TempDir() + "/training_fine_tuning";
-  std::filesystem::create_directories(folder);
   const Dataset dataset = synthetic_dataset();
   std::ostringstream progress;
-  SessionOptions first = tiny_session(folder, 3);
-  first.checkpoint.clear();
-  first.log.clear();
+  const SessionOptions first = unlogged_session(folder, 3);
   const LoadedModel model = train_model(dataset, "synthetic", first, progress, write);
   write(folder + "/first.npz", model_file::encode(model.info, *model.flow));
   // Other data of the same labels: the clips shifted, so that their statistics differ.
@@ -155,13 +161,9 @@ TEST(Trainer, GlobalAttentionStartsWhereLocalAttentionDoes) {
 
 TEST(TrainingSession, TheFlowLearns) {
   // Without the linear step's closed-form start, training alone must lower the NLL.
-  const std::string folder = testing::TempDir() + "/training_learns";
-  std::filesystem::create_directories(folder);
   const Dataset dataset = synthetic_dataset();
   std::ostringstream progress;
-  SessionOptions s = tiny_session(folder, 60);
-  s.checkpoint.clear();
-  s.log.clear();
+  SessionOptions s = unlogged_session(testing::TempDir() + "/training_learns", 60);
   s.config.linear_step = false;
   s.train.learning_rate = 3e-3f;
   s.train.final_learning_rate = 1e-3f;
