@@ -25,6 +25,12 @@ std::string read_file(const std::string& path, const std::string& what) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// InputError unless the model (or checkpoint) at `where` has the dataset's labels.
+void require_labels(const ModelInfo& info, const Dataset& data, const std::string& where) {
+  if (info.style_names != data.style_names || info.content_names != data.content_names)
+    throw InputError("was trained on other labels than this dataset's", where);
+}
+
 // A resumed run's log: the lines of the interrupted run up to the checkpoint's step (those
 // after it are redone), so that the log reads as the uninterrupted run's. `wall_seconds`
 // becomes the last kept line's wall time, from which the resumed run counts on. A line that
@@ -53,13 +59,11 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
   if (!options.resume.empty()) {
     model = model_file::decode(read_file(options.resume, "checkpoint"), options.resume);
     if (!model.trainer_state) throw InputError("is a model file, not a checkpoint", options.resume);
-    if (model.info.style_names != data.style_names || model.info.content_names != data.content_names)
-      throw InputError("checkpoint was trained on other labels than this dataset's", options.resume);
+    require_labels(model.info, data, options.resume);
     resumed = std::move(model.trainer_state);
   } else if (!options.init.empty()) {
     model = model_file::decode(read_file(options.init, "model"), options.init);
-    if (model.info.style_names != data.style_names || model.info.content_names != data.content_names)
-      throw InputError("was trained on other labels than this dataset's", options.init);
+    require_labels(model.info, data, options.init);
     model.trainer_state.reset();
   } else {
     FlowConfig config = options.config;
@@ -215,8 +219,7 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
 
 void remeasure_model(LoadedModel& model, const Dataset& data, const std::string& where) {
   if (model.trainer_state) throw InputError("is a checkpoint; --remeasure takes a model file", where);
-  if (model.info.style_names != data.style_names || model.info.content_names != data.content_names)
-    throw InputError("was trained on other labels than this dataset's", where);
+  require_labels(model.info, data, where);
   const Dataset dataset = control_dataset(data, model.flow->config());
   if (model.flow->config().gait_clock) model.info.cadence = measure_cadence(data);
   model.info.latent_process = measure_latent_process(*model.flow, model.info.normalisation, dataset);
