@@ -53,7 +53,8 @@ default-model: | $(OUT)
 STITCHED_OPTIONS ?=
 stitched-model: | $(OUT)
 	$(BIN)/bvh-import -q --dataset $(XIA) --stitch run,walk --window 64 -o $(OUT)/xia-dataset-stitched.npz
-	$(BIN)/flow-train $(OUT)/xia-dataset-stitched.npz --window 64 --batch-size 16 --steps $(TRAIN_STEPS) $(STITCHED_OPTIONS) \
+	$(BIN)/flow-train $(OUT)/xia-dataset-stitched.npz --window 64 --batch-size 16 --steps $(TRAIN_STEPS) \
+	  $(STITCHED_OPTIONS) \
 	  --checkpoint-every 500 --checkpoint $(OUT)/stitched.ckpt.npz $(if $(RESUME),--resume $(OUT)/stitched.ckpt.npz) \
 	  --log $(OUT)/stitched.log.jsonl -o $(OUT)/stitched.npz
 

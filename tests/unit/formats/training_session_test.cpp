@@ -116,7 +116,7 @@ TEST(TrainingSession, FineTuningStartsFromTheModelInItsUnits) {
   const SessionOptions first = unlogged_session(folder, 3);
   const LoadedModel model = train_model(dataset, "synthetic", first, progress, write);
   write(folder + "/first.npz", model_file::encode(model.info, *model.flow));
-  // Other data of the same labels: the clips shifted, so that their statistics differ.
+  // Data of the same labels whose statistics differ (their means shifted).
   Dataset other = dataset;
   other.mean.array() += 0.1;
   SessionOptions tune = first;
