@@ -11,33 +11,13 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "unit/formats/npy_test_util.h"
 
 namespace svr::npy {
 namespace {
 
-std::string fixture(const std::string& name) {
-  std::ifstream in(std::string(SVR_TEST_FIXTURES_DIR) + "/npz/" + name, std::ios::binary);
-  EXPECT_TRUE(in) << "missing fixture " << name << ": run tests/fixtures/make_npz_fixtures.py";
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  return bytes.str();
-}
-
-// The InputError's message, failing the test when `action` does not throw one.
-std::string input_error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return {};
-}
-
-void expect_input_error(const std::function<void()>& action, const std::string& expected_part) {
-  const std::string message = input_error_of(action);
-  EXPECT_NE(message.find(expected_part), std::string::npos) << "message: " << message;
-}
+using test::expect_input_error;
+using test::input_error_of;
 
 // A .npy file with `dict` as its header, padded like numpy to `alignment` bytes.
 std::string npy_with_header(const std::string& dict, std::string_view data, int major = 1,
@@ -146,19 +126,19 @@ TEST(Npy, WritesTheHeaderAsNumpyDoes) {
 }
 
 TEST(Npy, MatchesNumpyByteForByte) {
-  const std::string file = fixture("array_f4.npy");
+  const std::string file = test::npz_fixture("array_f4.npy");
   const Array array = decode(file, "array_f4.npy");
   EXPECT_EQ(array.shape, (std::vector<std::size_t>{2, 5, 3}));
   EXPECT_EQ(encode(array), file);
 }
 
 TEST(Npy, ReadsNumpyVersion2AndBigEndianFixtures) {
-  const Array version2 = decode(fixture("array_f8_v2.npy"), "array_f8_v2.npy");
+  const Array version2 = decode(test::npz_fixture("array_f8_v2.npy"), "array_f8_v2.npy");
   EXPECT_EQ(version2.dtype, DType::float64);
   EXPECT_EQ(version2.shape, (std::vector<std::size_t>{2, 2}));
   EXPECT_EQ(version2.to_float32("v2").size(), 4u);
 
-  const Array big_endian = decode(fixture("array_i4_big_endian.npy"), "array_i4_big_endian.npy");
+  const Array big_endian = decode(test::npz_fixture("array_i4_big_endian.npy"), "array_i4_big_endian.npy");
   EXPECT_EQ(big_endian.dtype, DType::int32);
   EXPECT_EQ(big_endian.to_int32("big"),
             (std::vector<std::int32_t>{1, -2, 70000, std::numeric_limits<std::int32_t>::min()}));

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "unit/formats/npy_test_util.h"
 
 namespace svr::npz {
 namespace {
@@ -20,28 +21,8 @@ namespace {
 using npy::Array;
 using npy::DType;
 
-std::string fixture(const std::string& name) {
-  std::ifstream in(std::string(SVR_TEST_FIXTURES_DIR) + "/npz/" + name, std::ios::binary);
-  EXPECT_TRUE(in) << "missing fixture " << name << ": run tests/fixtures/make_npz_fixtures.py";
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  return bytes.str();
-}
-
-std::string input_error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return {};
-}
-
-void expect_input_error(const std::function<void()>& action, const std::string& expected_part) {
-  const std::string message = input_error_of(action);
-  EXPECT_NE(message.find(expected_part), std::string::npos) << "message: " << message;
-}
+using test::expect_input_error;
+using test::input_error_of;
 
 void put(std::string& out, std::uint64_t value, int width) {
   for (int i = 0; i < width; ++i) out += static_cast<char>((value >> (8 * i)) & 0xff);
@@ -226,7 +207,7 @@ void expect_listed(const Array& array, const nlohmann::ordered_json& listing,
 }
 
 nlohmann::ordered_json expected_fixtures() {
-  return nlohmann::ordered_json::parse(fixture("expected.json"))["files"];
+  return nlohmann::ordered_json::parse(test::npz_fixture("expected.json"))["files"];
 }
 
 TEST(Npz, RoundTrips) {
@@ -251,7 +232,7 @@ TEST(Npz, ReadsNumpySavezAndSavezCompressed) {
   const nlohmann::ordered_json expected = expected_fixtures();
   for (const std::string file : {"savez.npz", "savez_compressed.npz"}) {
     SCOPED_TRACE(file);
-    const Entries entries = decode(fixture(file), file);
+    const Entries entries = decode(test::npz_fixture(file), file);
     const auto& listing = expected[file];
     ASSERT_EQ(entries.size(), listing.size());
     std::size_t index = 0;
@@ -266,7 +247,7 @@ TEST(Npz, ReadsNumpySavezAndSavezCompressed) {
 TEST(Npz, ReadsNumpyNpyFixtures) {
   const nlohmann::ordered_json expected = expected_fixtures();
   for (const std::string file : {"array_f4.npy", "array_f8_v2.npy", "array_i4_big_endian.npy"}) {
-    expect_listed(npy::decode(fixture(file), file), expected[file], file);
+    expect_listed(npy::decode(test::npz_fixture(file), file), expected[file], file);
   }
 }
 
@@ -290,7 +271,7 @@ TEST(Npz, RejectsEveryTruncation) {
   const std::int32_t values[] = {1, 2};
   const std::string stored =
       encode({{"a", Array::from_int32(values, {2})}, {"b", Array::from_string("x")}});
-  const std::string compressed = fixture("savez_compressed.npz");
+  const std::string compressed = test::npz_fixture("savez_compressed.npz");
   for (const std::string* zip : {&stored, &compressed}) {
     for (std::size_t length = 0; length < zip->size(); ++length) {
       EXPECT_THROW(decode(std::string_view(*zip).substr(0, length), "cut.npz"), InputError)
@@ -317,7 +298,7 @@ TEST(Npz, NamesTheEntryFailingItsCrc) {
 
 TEST(Npz, SurvivesEveryFlippedByte) {
   const std::string stored = encode(sample_entries());
-  const std::string compressed = fixture("savez_compressed.npz");
+  const std::string compressed = test::npz_fixture("savez_compressed.npz");
   for (const std::string* original : {&stored, &compressed}) {
     for (std::size_t position = 0; position < original->size(); ++position) {
       for (const char mask : {'\x01', '\x80', '\xff'}) {
