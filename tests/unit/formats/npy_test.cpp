@@ -4,11 +4,8 @@
 
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <functional>
 #include <limits>
 #include <random>
-#include <sstream>
 
 #include "core/error.h"
 #include "unit/formats/npy_test_util.h"
