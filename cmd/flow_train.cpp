@@ -59,6 +59,10 @@ int main(int argc, char** argv) {
   app.add_option("--content-balance", train.content_balance,
                  "Draw a window of a content with n training windows in proportion to n^-B: 0 every window alike, 1 every content alike")
       ->capture_default_str()->check(cli::number_in(0, 1));
+  app.add_option("--style-dropout", train.style_dropout,
+                 "Probability of dropping a window's style label from its condition, so that style strengths above 1 "
+                 "extrapolate as classifier-free guidance does")
+      ->capture_default_str()->check(cli::number_in(0, 1));
   app.add_option("--threads", train.threads, "Threads")->capture_default_str()->check(CLI::Range(1, 64));
   app.add_option("--checkpoint", session.checkpoint, "Checkpoint file, written atomically");
   app.add_option("--checkpoint-every", session.checkpoint_every, "Steps between checkpoints")

@@ -123,6 +123,7 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
                            {"rollout", options.train.rollout},
                            {"seed", options.train.seed},
                            {"windows", dataset.windows.size()}};
+    if (options.train.style_dropout > 0) model.info.training["style_dropout"] = options.train.style_dropout;
     if (!init.empty()) model.info.training["init"] = init;
   };
   DivergenceGuard guard(options.divergence_margin);

@@ -111,4 +111,16 @@ void drop_contexts(Batch& batch, const FlowConfig& config, float probability, st
   batch.input.condition = ad::constant(std::move(condition));
 }
 
+void drop_styles(Batch& batch, const FlowConfig& config, float probability, std::uint64_t seed) {
+  if (!(probability > 0)) return;
+  ad::Matrix condition = batch.input.condition.value();
+  std::mt19937_64 generator(seed);
+  std::bernoulli_distribution drop(probability);
+  const Eigen::Index rows = batch.input.layout.frames_per_sequence;
+  for (int w = 0; w < batch.input.layout.num_sequences; ++w)
+    if (drop(generator))
+      condition.block(Eigen::Index(w) * rows, config.style_column(0), rows, config.num_styles).setZero();
+  batch.input.condition = ad::constant(std::move(condition));
+}
+
 }  // namespace svr

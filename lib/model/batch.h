@@ -56,6 +56,14 @@ struct ContextCorruption {
 // come from a generator seeded by `seed`. The rest of the condition is kept.
 void drop_contexts(Batch& batch, const FlowConfig& config, float probability, std::uint64_t seed);
 
+// Style label dropout, as classifier-free guidance trains: each window of the batch has its
+// style one-hot emptied, on all its rows, with probability `probability`; the draws come
+// from a generator seeded by `seed`. The content one-hot and Batch::input.styles are kept:
+// the latent component and the per-style actnorm still know the style, so a model trained
+// so learns its condition with the style label and without it, and generation's style
+// strength (model/generation.h) extrapolates from a trained point.
+void drop_styles(Batch& batch, const FlowConfig& config, float probability, std::uint64_t seed);
+
 // Builds the rows of the given windows, all cut or padded to `window_length` frames; the
 // corruption draws from `generator` (none without one).
 Batch make_batch(const Dataset& dataset, const Normalisation& normalisation, const std::vector<int>& windows,

@@ -320,7 +320,7 @@ StepLosses Trainer::step() {
   const std::vector<int> windows = next_windows();
   const int threads = std::clamp(options_.threads, 1, static_cast<int>(windows.size()));
   std::vector<Batch> batches;
-  std::vector<std::uint64_t> noise_seeds, rollout_seeds;
+  std::vector<std::uint64_t> noise_seeds, rollout_seeds, style_seeds;
   const size_t per_thread = (windows.size() + threads - 1) / threads;
   for (int t = 0; t < threads; ++t) {
     const size_t begin = t * per_thread, end = std::min(windows.size(), begin + per_thread);
@@ -329,6 +329,8 @@ StepLosses Trainer::step() {
                                  options_.rollout > 0 ? ContextCorruption{} : options_.context, &sampler_));
     noise_seeds.push_back(sampler_());
     if (options_.rollout > 0) rollout_seeds.push_back(sampler_());
+    // Drawn only when used, so that a recipe without style dropout draws as before.
+    if (options_.style_dropout > 0) style_seeds.push_back(sampler_());
   }
   const float free_share = free_rollout_share(options_, step_);
   auto part_losses = [&](size_t t, ad::GradientBuffer* gradients, float share) {
@@ -336,6 +338,7 @@ StepLosses Trainer::step() {
       roll_out_contexts(flow_, normalisation_, batches[t], options_.rollout, rollout_seeds[t], free_share);
       drop_contexts(batches[t], flow_.config(), options_.context.dropout, rollout_seeds[t] + 1);
     }
+    if (options_.style_dropout > 0) drop_styles(batches[t], flow_.config(), options_.style_dropout, style_seeds[t]);
     return losses(batches[t], noise_seeds[t], gradients, share);
   };
   // Each part's loss is a mean over its own frames: weight the parts by their frames.

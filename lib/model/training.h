@@ -60,6 +60,11 @@ struct TrainOptions {
   // proportional to n^-content_balance: 0 draws every window alike (Xia's walks are 68% of
   // them, its runs 9%), 1 every content alike.
   float content_balance = 0.0f;
+  // Above 0: each window's style label is dropped from its condition with this probability
+  // (drop_styles, model/batch.h), after its rollout, so that generation's style strengths
+  // above 1 extrapolate from a condition trained without the label, as classifier-free
+  // guidance does. 0: the label is always given (the paper).
+  float style_dropout = 0.0f;
   int threads = 2;
   std::uint64_t seed = 1;
 };

@@ -46,6 +46,20 @@ print("ok")' model.npz
   ! cmp -s a.npz c.npz
 }
 
+@test "--style-dropout trains another model, the same for the same seed, and records it" {
+  need_numpy
+  run -0 train "$DATASET" --steps 3 -q -o plain.npz
+  run -0 train "$DATASET" --steps 3 -q --style-dropout 0.5 -o a.npz
+  run -0 train "$DATASET" --steps 3 -q --style-dropout 0.5 -o b.npz
+  cmp a.npz b.npz
+  ! cmp -s a.npz plain.npz
+  run -0 py '
+plain, dropped = (json.loads(str(np.load(f)["training"])) for f in sys.argv[1:])
+assert "style_dropout" not in plain and dropped["style_dropout"] == 0.5, (plain, dropped)
+print("ok")' plain.npz a.npz
+  assert_output ok
+}
+
 @test "resuming from a checkpoint gives the model of the run that was not interrupted" {
   run -0 train "$DATASET" --steps 4 -q -o straight.npz
   run -0 train "$DATASET" --steps 4 --stop-after 2 -q --checkpoint run.ckpt -o half.npz
@@ -233,6 +247,9 @@ print("ok")' first.npz "$stderr"
   run --separate-stderr train "$DATASET" --free-rollout 0.5 --rollout 0 -o out.npz
   assert_failure 2
   assert_usage_line "--free-rollout needs --rollout above 0"
+  run --separate-stderr train "$DATASET" --style-dropout 1.5 -o out.npz
+  assert_failure 2
+  assert_usage_line "--style-dropout" "out of range"
   run --separate-stderr "$SVR_BIN/flow-train" --preset tiny "$DATASET" --window 10 --steps 1 -o out.npz
   assert_failure 2
   assert_usage_line "leaves no frame after the 10 context frames"

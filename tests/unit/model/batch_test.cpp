@@ -96,5 +96,48 @@ TEST(Batch, DropContextsEmptiesTheContextPosesOfAShareOfRowsAndNothingElse) {
   EXPECT_TRUE(all.input.condition.value().leftCols(poses).isZero(0.0f));
 }
 
+TEST(Batch, DropStylesEmptiesTheStyleOneHotsOfWholeWindowsAndNothingElse) {
+  Dataset dataset = test::random_clip(200);
+  dataset.windows.clear();
+  std::vector<int> windows;
+  for (int w = 0; w < 10; ++w) {
+    dataset.windows.push_back({.clip = 0, .start = 20 * w, .length = 20});
+    windows.push_back(w);
+  }
+  const FlowConfig config = small_config();
+  const Batch clean = make_batch(dataset, normalisation_of(dataset), windows, 20, config);
+  const int rows = clean.input.layout.frames_per_sequence, sequences = clean.input.layout.num_sequences;
+  ASSERT_EQ(sequences, 10);
+  const int styles = config.style_column(0), after_styles = config.style_column(config.num_styles);
+  const ad::Matrix& before = clean.input.condition.value();
+  Batch dropped = clean;
+  drop_styles(dropped, config, 0.5f, 7);
+  const ad::Matrix& after = dropped.input.condition.value();
+  int gone = 0;
+  for (int w = 0; w < sequences; ++w) {
+    const auto window = after.middleRows(Eigen::Index(w) * rows, rows);
+    const auto original = before.middleRows(Eigen::Index(w) * rows, rows);
+    const bool style_gone = window.middleCols(styles, config.num_styles).isZero(0.0f);
+    gone += style_gone;
+    if (!style_gone) {
+      EXPECT_EQ(window.middleCols(styles, config.num_styles), original.middleCols(styles, config.num_styles));
+    }
+    EXPECT_EQ(window.leftCols(styles), original.leftCols(styles)) << "window " << w;
+    EXPECT_EQ(window.rightCols(after.cols() - after_styles), original.rightCols(after.cols() - after_styles))
+        << "window " << w;
+  }
+  EXPECT_GT(gone, 0);
+  EXPECT_LT(gone, sequences);
+  EXPECT_EQ(dropped.input.styles, clean.input.styles);
+  EXPECT_EQ(dropped.x, clean.x);
+  Batch none = clean, all = clean;
+  drop_styles(none, config, 0.0f, 7);
+  drop_styles(all, config, 1.0f, 7);
+  EXPECT_EQ(none.input.condition.value(), before);
+  EXPECT_TRUE(all.input.condition.value().middleCols(styles, config.num_styles).isZero(0.0f));
+  EXPECT_EQ(all.input.condition.value().rightCols(after.cols() - after_styles),
+            before.rightCols(before.cols() - after_styles));
+}
+
 }  // namespace
 }  // namespace svr
