@@ -100,27 +100,30 @@ Batch make_batch(const Dataset& dataset, const Normalisation& n, const std::vect
   return batch;
 }
 
-void drop_contexts(Batch& batch, const FlowConfig& config, float probability, std::uint64_t seed) {
+namespace {
+
+// Empties, with probability `probability` for each block of `block_rows` consecutive rows,
+// the block's condition columns from `column` on (`columns` of them); draws seeded by `seed`.
+void empty_drawn_blocks(Batch& batch, Eigen::Index block_rows, int column, int columns, float probability,
+                        std::uint64_t seed) {
   if (!(probability > 0)) return;
   ad::Matrix condition = batch.input.condition.value();
   std::mt19937_64 generator(seed);
   std::bernoulli_distribution drop(probability);
-  const int poses = config.context_frames * config.pose_size;
-  for (Eigen::Index row = 0; row < condition.rows(); ++row)
-    if (drop(generator)) condition.row(row).segment(config.pose_column(0), poses).setZero();
+  for (Eigen::Index row = 0; row + block_rows <= condition.rows(); row += block_rows)
+    if (drop(generator)) condition.block(row, column, block_rows, columns).setZero();
   batch.input.condition = ad::constant(std::move(condition));
 }
 
+}  // namespace
+
+void drop_contexts(Batch& batch, const FlowConfig& config, float probability, std::uint64_t seed) {
+  empty_drawn_blocks(batch, 1, config.pose_column(0), config.context_frames * config.pose_size, probability, seed);
+}
+
 void drop_styles(Batch& batch, const FlowConfig& config, float probability, std::uint64_t seed) {
-  if (!(probability > 0)) return;
-  ad::Matrix condition = batch.input.condition.value();
-  std::mt19937_64 generator(seed);
-  std::bernoulli_distribution drop(probability);
-  const Eigen::Index rows = batch.input.layout.frames_per_sequence;
-  for (int w = 0; w < batch.input.layout.num_sequences; ++w)
-    if (drop(generator))
-      condition.block(Eigen::Index(w) * rows, config.style_column(0), rows, config.num_styles).setZero();
-  batch.input.condition = ad::constant(std::move(condition));
+  empty_drawn_blocks(batch, batch.input.layout.frames_per_sequence, config.style_column(0), config.num_styles,
+                     probability, seed);
 }
 
 }  // namespace svr
