@@ -1,5 +1,6 @@
 #include "formats/speed_dictionary_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -90,7 +91,7 @@ std::string encode(const SpeedDictionary& dictionary) {
                     ",\n\"measured\": " + measured.dump() + ",\n\"entries\": [";
   for (size_t i = 0; i < dictionary.entries.size(); ++i) {
     const GaitStatistics& e = dictionary.entries[i];
-    const Json entry = {{"style", e.style},
+    Json entry = {{"style", e.style},
                         {"content", e.content},
                         {"clips", e.num_clips},
                         {"frames", e.num_frames},
@@ -101,6 +102,7 @@ std::string encode(const SpeedDictionary& dictionary) {
                         {"acceleration", e.acceleration},
                         {"lateral_acceleration", e.lateral_acceleration},
                         {"turning_rate", e.turning_rate}};
+    if (!e.borrowed.empty()) entry["borrowed"] = e.borrowed;
     out += (i ? ",\n  " : "\n  ") + entry.dump();
   }
   return out + "\n]}\n";
@@ -144,7 +146,7 @@ SpeedDictionary decode(std::string_view text, const std::string& where) {
     const Json& item = entries[i];
     if (!item.is_object()) bad("must be an object", field, where);
     check_keys(item, {"style", "content", "clips", "frames", "speed", "speed_spread", "speed_min", "speed_max",
-                      "acceleration", "lateral_acceleration", "turning_rate"},
+                      "acceleration", "lateral_acceleration", "turning_rate", "borrowed"},
                field, where);
     for (const char* key : {"style", "content", "speed", "acceleration", "lateral_acceleration", "turning_rate"})
       if (!item.contains(key)) bad("has no " + std::string(key), field, where);
@@ -160,6 +162,12 @@ SpeedDictionary decode(std::string_view text, const std::string& where) {
     e.turning_rate = number_of(item, "turning_rate", field, where);
     if (item.contains("clips")) e.num_clips = count_of(item, "clips", field, where);
     if (item.contains("frames")) e.num_frames = count_of(item, "frames", field, where);
+    if (item.contains("borrowed")) {
+      const Json& names = item["borrowed"];
+      if (!names.is_array() || !std::all_of(names.begin(), names.end(), [](const Json& n) { return n.is_string(); }))
+        bad("must be an array of bound names, not " + names.dump(), field + ".borrowed", where);
+      e.borrowed = names.get<std::vector<std::string>>();
+    }
     d.entries.push_back(e);
   }
   try {

@@ -15,11 +15,12 @@
 //       "speed_min": 0.6, "speed_max": 1.9,           clips' mean speeds, their extremes
 //       "acceleration": 0.7,                          m/s^2: median |dv/dt|
 //       "lateral_acceleration": 1.9,                  m/s^2: percentile of v |dyaw/dt|
-//       "turning_rate": 1.7},                         rad/s: percentile of |dyaw/dt|
-//      ...]}
+//       "turning_rate": 1.7,                          rad/s: percentile of |dyaw/dt|
+//       "borrowed": ["turning_rate"]},                bounds taken from the content's other
+//      ...]}                                          styles (written only when there are)
 // In an entry, style, content, speed, acceleration, lateral_acceleration and turning_rate
 // are required; speed_spread defaults to 0, speed_min and speed_max to speed, clips and
-// frames to 0. Every other key is optional; a key not listed here is an error. The writer
+// frames to 0, borrowed to none. Every other key is optional; a key not listed here is an error. The writer
 // puts one entry on a line, sorted by style and content, every number in the shortest form
 // that reads back to the same double.
 #pragma once

@@ -30,6 +30,27 @@ struct Samples {
   int frames = 0;
 };
 
+using Bound = double GaitStatistics::*;
+constexpr std::pair<const char*, Bound> kBounds[] = {{"acceleration", &GaitStatistics::acceleration},
+                                                     {"lateral_acceleration", &GaitStatistics::lateral_acceleration},
+                                                     {"turning_rate", &GaitStatistics::turning_rate}};
+
+// Each bound under kMinimumRate becomes the median of the same content's entries that
+// measured it, and is named in `borrowed`; one that no style of the content measured stays.
+void borrow_unmeasured_bounds(std::vector<GaitStatistics>& entries) {
+  for (const auto& [name, bound] : kBounds) {
+    std::map<std::string, std::vector<double>> measured;
+    for (const GaitStatistics& e : entries)
+      if (e.*bound >= kMinimumRate) measured[e.content].push_back(e.*bound);
+    for (GaitStatistics& e : entries) {
+      const auto others = measured.find(e.content);
+      if (e.*bound >= kMinimumRate || others == measured.end()) continue;
+      e.*bound = percentile(others->second, 0.5);
+      e.borrowed.push_back(name);
+    }
+  }
+}
+
 }  // namespace
 
 const GaitStatistics* SpeedDictionary::find(const std::string& style, const std::string& content) const {
@@ -63,15 +84,19 @@ void SpeedDictionary::validate() const {
       throw InputError("speed of (" + e.style + ", " + e.content + ") is " + shortest(e.speed) +
                            "; expected a positive number",
                        where + ".speed");
-    const std::pair<const char*, double> bounds[] = {{"acceleration", e.acceleration},
-                                                     {"lateral_acceleration", e.lateral_acceleration},
-                                                     {"turning_rate", e.turning_rate}};
-    for (const auto& [name, value] : bounds)
-      if (!std::isfinite(value) || !(value >= kMinimumRate))
-        throw InputError(std::string(name) + " of (" + e.style + ", " + e.content + ") is " + shortest(value) +
+    for (const auto& [name, bound] : kBounds)
+      if (!std::isfinite(e.*bound) || !(e.*bound >= kMinimumRate))
+        throw InputError(std::string(name) + " of (" + e.style + ", " + e.content + ") is " + shortest(e.*bound) +
                              "; expected " + shortest(kMinimumRate) +
                              " or more (clips that never change speed or never turn cannot time a path)",
                          where + "." + name);
+    for (auto name = e.borrowed.begin(); name != e.borrowed.end(); ++name) {
+      if (std::none_of(std::begin(kBounds), std::end(kBounds), [&](const auto& b) { return *name == b.first; }))
+        throw InputError("borrowed names '" + *name + "', not a bound (acceleration, lateral_acceleration, turning_rate)",
+                         where + ".borrowed");
+      if (std::find(e.borrowed.begin(), name, *name) != name)
+        throw InputError("borrowed names '" + *name + "' twice", where + ".borrowed");
+    }
     if (!std::isfinite(e.speed_spread) || e.speed_spread < 0.0)
       throw InputError("speed_spread of (" + e.style + ", " + e.content + ") is " + shortest(e.speed_spread) +
                            "; expected a number of 0 or more",
@@ -141,6 +166,7 @@ SpeedDictionary measure_speed_dictionary(const Dataset& dataset, const SpeedDict
     e.turning_rate = percentile(s.turning, options.turning_percentile);
     dictionary.entries.push_back(e);
   }
+  borrow_unmeasured_bounds(dictionary.entries);
   return dictionary;
 }
 
@@ -152,6 +178,9 @@ std::string summarize(const SpeedDictionary& dictionary) {
                   e.content.c_str(), e.num_clips, e.num_frames, e.speed, e.speed_spread, e.acceleration,
                   e.lateral_acceleration, e.turning_rate);
     out += line;
+    if (!e.borrowed.empty())
+      out += "  (" + e.style + ", " + e.content + ") " + join(e.borrowed) + ": the other styles' median, under " +
+             shortest(kMinimumRate) + " in its own clips\n";
   }
   return out;
 }

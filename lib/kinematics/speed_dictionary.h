@@ -43,6 +43,11 @@ struct GaitStatistics {
   // and of |w_t| (rad/s) over the interior frames.
   double lateral_acceleration = 0.0;
   double turning_rate = 0.0;
+  // The bounds ("acceleration", "lateral_acceleration", "turning_rate") that the pair's own
+  // clips could not measure (under kMinimumRate: they never change speed, or never turn) and
+  // that were taken instead from the same content's other styles, the median of theirs. Empty
+  // when every bound is the pair's own.
+  std::vector<std::string> borrowed;
 };
 
 struct SpeedDictionaryOptions {
@@ -58,7 +63,8 @@ struct SpeedDictionaryOptions {
 // The least acceleration (m/s^2), lateral acceleration (m/s^2) and turning rate (rad/s) of
 // a usable entry. Below it the clips never change speed or never turn (a synthetic gait
 // measures about 1e-6 m/s^2, float noise), and a start from rest to 1 m/s or a quarter
-// turn would take minutes to hours: such a dictionary is refused rather than used.
+// turn would take minutes to hours: measure_speed_dictionary borrows such a bound from the
+// content's other styles, and a dictionary where none of them has it is refused.
 inline constexpr double kMinimumRate = 0.01;
 
 struct SpeedDictionary {
@@ -74,14 +80,17 @@ struct SpeedDictionary {
   std::vector<std::string> contents() const;
   // Throws InputError naming the first entry whose values are not finite, whose speed is
   // not positive, whose acceleration or turning bounds are under kMinimumRate, whose
-  // speed_min, speed and speed_max are not in order, or whose (style, content) repeats.
+  // speed_min, speed and speed_max are not in order, whose `borrowed` names something
+  // other than a bound, or one twice, or whose (style, content) repeats.
   void validate() const;
 };
 
 // Measures the dictionary. Throws InputError when the dataset has no clips of the
-// options' contents to measure (listing the dataset's contents), or no frame rate. The
-// result holds what was measured, even a 0 that validate() refuses (clips that never
-// change speed or never turn cannot time a path).
+// options' contents to measure (listing the dataset's contents), or no frame rate. A bound
+// under kMinimumRate is the median of the same content's other entries that measured it
+// (named in the entry's `borrowed`); where none did, the result keeps what was measured,
+// even a 0 that validate() refuses (clips that never change speed or never turn cannot
+// time a path).
 SpeedDictionary measure_speed_dictionary(const Dataset& dataset, const SpeedDictionaryOptions& options = {});
 
 // A readable table: one line per entry (style, content, clips, speed and spread,

@@ -162,6 +162,24 @@ print("ok")' control.json "$E2E_DIR/../../examples/models/default.speeds.json"
     speeds.json "$E2E_DIR/../../examples/models/default.speeds.json"
 }
 
+@test "--build-dictionary borrows the bounds a straight clip cannot measure, and says so" {
+  need_bandai
+  "$SVR_BIN/bvh-import" -q --dataset "$BANDAI" -o bandai.npz
+  run --separate-stderr vd --build-dictionary bandai.npz -o speeds.json
+  assert_success
+  [[ $stderr == *"(normal, run) lateral_acceleration, turning_rate: the other styles' median"* ]] ||
+    fail "no borrowed bounds in the log: $stderr"
+  # Only the normal run (24 frames, straight) borrows; its turning rate is the median of the other runs'.
+  run -0 jq -c '[.entries[] | select(.borrowed) | [.style, .content, .borrowed]]' speeds.json
+  assert_output '[["normal","run",["lateral_acceleration","turning_rate"]]]'
+  run -0 jq -e '[.entries[] | select(.content == "run" and .style != "normal") | .turning_rate] | sort
+    | (if length % 2 == 1 then .[length / 2 | floor] else (.[length / 2 - 1] + .[length / 2]) / 2 end) as $m
+    | input | .entries[] | select(.style == "normal" and .content == "run") | .turning_rate == $m' \
+    speeds.json speeds.json
+  # The dictionary times a path with the borrowed bounds.
+  run -0 vd --speeds speeds.json --style normal --gait run "$STRAIGHT" -o control.json
+}
+
 @test "--build-dictionary refuses clips that never change speed, and writes nothing" {
   setup_synthetic_file
   "$SVR_BIN/bvh-import" -q --dataset "$SYN" -o dataset.npz

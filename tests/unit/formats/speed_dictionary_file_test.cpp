@@ -32,6 +32,7 @@ SpeedDictionary example() {
     e.turning_rate = 1.25;
     d.entries.push_back(e);
   }
+  d.entries[2].borrowed = {"lateral_acceleration", "turning_rate"};
   return d;
 }
 
@@ -75,8 +76,12 @@ TEST(SpeedDictionaryFile, RoundTripIsExact) {
     EXPECT_EQ(a.acceleration, b.acceleration);
     EXPECT_EQ(a.lateral_acceleration, b.lateral_acceleration);
     EXPECT_EQ(a.turning_rate, b.turning_rate);
+    EXPECT_EQ(a.borrowed, b.borrowed);
   }
   EXPECT_EQ(speed_dictionary_file::encode(back), text);
+  // Only an entry with borrowed bounds says so.
+  EXPECT_EQ(text.find("borrowed"), text.rfind("borrowed"));
+  EXPECT_NE(text.find(R"("borrowed":["lateral_acceleration","turning_rate"])"), std::string::npos);
   // One entry a line.
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 5 + 3 + 1);
 }
@@ -90,6 +95,7 @@ TEST(SpeedDictionaryFile, OptionalValuesHaveDefaults) {
   EXPECT_EQ(d.entries[0].speed_min, 1.0);
   EXPECT_EQ(d.entries[0].speed_max, 1.0);
   EXPECT_EQ(d.entries[0].speed_spread, 0.0);
+  EXPECT_TRUE(d.entries[0].borrowed.empty());
 }
 
 TEST(SpeedDictionaryFile, BadFilesNameThePlace) {
@@ -118,6 +124,13 @@ TEST(SpeedDictionaryFile, BadFilesNameThePlace) {
   EXPECT_EQ(error_of(edited("\"style\":\"old\",\"content\":\"walk\"", "\"style\":\"old\",\"content\":\"run\"")),
             "(old, run) has more than one entry (speeds.json: entries[1])");
   EXPECT_EQ(error_of(edited("\"acceleration\":0.7,", "")), "has no acceleration (speeds.json: entries[0])");
+  EXPECT_EQ(error_of(edited("[\"lateral_acceleration\",", "[1,")),
+            "must be an array of bound names, not [1,\"turning_rate\"] (speeds.json: entries[2].borrowed)");
+  EXPECT_EQ(error_of(edited("\"lateral_acceleration\",\"turning_rate\"]", "\"speed\"]")),
+            "borrowed names 'speed', not a bound (acceleration, lateral_acceleration, turning_rate) "
+            "(speeds.json: entries[2].borrowed)");
+  EXPECT_EQ(error_of(edited("\"lateral_acceleration\",\"turning_rate\"]", "\"turning_rate\",\"turning_rate\"]")),
+            "borrowed names 'turning_rate' twice (speeds.json: entries[2].borrowed)");
 }
 
 TEST(SpeedDictionaryFile, TheCommittedDefaultLoads) {

@@ -114,6 +114,38 @@ TEST(SpeedDictionary, AccelerationAndTurningBoundsAreMeasuredPerFrame) {
   EXPECT_LE(e.lateral_acceleration, highest + 1e-12);
 }
 
+TEST(SpeedDictionary, BoundsTheClipsCannotMeasureComeFromTheContentsOtherStyles) {
+  // Old walks and runs turn; the proud walk goes straight: its turning bounds are the old
+  // walk's (the median of the one other walk), never the run's, and it says so.
+  ClipSpec old_walk, old_run, proud_walk;
+  old_walk.speed = proud_walk.speed = [](int t) { return 0.5 + 0.01 * t; };
+  old_walk.turn = [](int t) { return t % 2 ? 0.8 : -0.4; };
+  old_run = old_walk;
+  old_run.content = "run";
+  old_run.turn = [](int t) { return t % 2 ? 2.0 : -1.0; };
+  proud_walk.style = "proud";
+  const SpeedDictionary d = measure_speed_dictionary(dataset_of({old_walk, old_run, proud_walk}));
+  const GaitStatistics &own = *d.find("old", "walk"), &straight = *d.find("proud", "walk");
+  EXPECT_TRUE(own.borrowed.empty());
+  EXPECT_TRUE(d.find("old", "run")->borrowed.empty());
+  EXPECT_EQ(straight.borrowed, (std::vector<std::string>{"lateral_acceleration", "turning_rate"}));
+  EXPECT_EQ(straight.lateral_acceleration, own.lateral_acceleration);
+  EXPECT_EQ(straight.turning_rate, own.turning_rate);
+  EXPECT_NEAR(straight.acceleration, 0.3, 1e-9);  // its own
+  EXPECT_NO_THROW(d.validate());
+  EXPECT_NE(summarize(d).find("(proud, walk) lateral_acceleration, turning_rate: the other styles' median"),
+            std::string::npos)
+      << summarize(d);
+  // Where no style of the content measured it, nothing is borrowed and the dictionary is refused.
+  ClipSpec proud_run = proud_walk;
+  proud_run.content = "run";
+  ClipSpec straight_old_run = old_run;
+  straight_old_run.turn = [](int) { return 0.0; };
+  const SpeedDictionary runs = measure_speed_dictionary(dataset_of({straight_old_run, proud_run}));
+  EXPECT_TRUE(runs.entries.at(0).borrowed.empty());
+  EXPECT_THROW(runs.validate(), InputError);
+}
+
 TEST(SpeedDictionary, SpeedChangesAreTheHipsNotTheSmoothRoots) {
   // A steady root whose hips surge back and forth 2 cm at a step rate of 2 Hz: the speed
   // changes are the hips' (their acceleration amplitude A (2 pi f)^2, damped by the
