@@ -59,6 +59,10 @@ int main(int argc, char** argv) {
   app.add_option("--content-balance", train.content_balance,
                  "Draw a window of a content with n training windows in proportion to n^-B: 0 every window alike, 1 every content alike")
       ->capture_default_str()->check(cli::number_in(0, 1));
+  app.add_option("--rest-start", train.rest_start,
+                 "Share of the windows rolled out from a standstill (the mean pose, not moving) instead of their first "
+                 "real frames, so that the model learns to start off in style")
+      ->capture_default_str()->check(cli::number_in(0, 1));
   app.add_option("--style-dropout", train.style_dropout,
                  "Probability of dropping a window's style label from its condition, so that style strengths above 1 "
                  "extrapolate as classifier-free guidance does")
@@ -95,6 +99,8 @@ int main(int argc, char** argv) {
     cli::refuse_binary_terminal(tool.options.output);
     if (train.free_rollout > 0 && !(train.rollout > 0))
       throw UsageError("--free-rollout needs --rollout above 0: its windows are part of the rollouts");
+    if (train.rest_start > 0 && !(train.rollout > 0))
+      throw UsageError("--rest-start needs --rollout above 0: its windows are part of the rollouts");
     ad::keep_freed_memory();
     session.config = preset(session.preset);
     session.config.latent = latent_from_name(latent);

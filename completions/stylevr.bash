@@ -152,6 +152,7 @@ _stylevr_flow_train() {
     --rollout) return 0 ;;
     --free-rollout) return 0 ;;
     --content-balance) return 0 ;;
+    --rest-start) return 0 ;;
     --style-dropout) return 0 ;;
     --threads) return 0 ;;
     --checkpoint) _stylevr_compgen file '' '' "$cur"; return 0 ;;
@@ -166,7 +167,7 @@ _stylevr_flow_train() {
     --remeasure) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --content-actnorm\ --global-attention\ --no-linear-step\ --no-gait-clock\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --foot-contact-weight\ --bone-length-weight\ --context-dropout\ --context-noise\ --rollout\ --free-rollout\ --content-balance\ --style-dropout\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --init\ --log\ --evaluate-every\ --max-minutes\ --divergence-margin\ --stop-after\ --remeasure -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -q\ --quiet\ --preset\ --latent\ --single-actnorm\ --content-actnorm\ --global-attention\ --no-linear-step\ --no-gait-clock\ --steps\ --batch-size\ --window\ --learning-rate\ --final-learning-rate\ --continuity-weight\ --foot-contact-weight\ --bone-length-weight\ --context-dropout\ --context-noise\ --rollout\ --free-rollout\ --content-balance\ --rest-start\ --style-dropout\ --threads\ --checkpoint\ --checkpoint-every\ --resume\ --init\ --log\ --evaluate-every\ --max-minutes\ --divergence-margin\ --stop-after\ --remeasure -- "$cur")
     return 0
   fi
   _stylevr_compgen file '' '' "$cur"

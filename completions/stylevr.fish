@@ -90,6 +90,7 @@ complete -c flow-train -l context-noise -x -d 'Largest standard deviation of the
 complete -c flow-train -l rollout -x -d 'Train under the model\'s own continuation of each window, its latents the real frames\' plus noise of this standard deviation (0: the data\'s contexts)'
 complete -c flow-train -l free-rollout -x -d 'Share of the windows rolled out from latents drawn from their style\'s component, as generation draws them'
 complete -c flow-train -l content-balance -x -d 'Draw a window of a content with n training windows in proportion to n^-B: 0 every window alike, 1 every content alike'
+complete -c flow-train -l rest-start -x -d 'Share of the windows rolled out from a standstill (the mean pose, not moving) instead of their first real frames, so that the model learns to start off in style'
 complete -c flow-train -l style-dropout -x -d 'Probability of dropping a window\'s style label from its condition, so that style strengths above 1 extrapolate as classifier-free guidance does'
 complete -c flow-train -l threads -x -d 'Threads'
 complete -c flow-train -l checkpoint -r -F -d 'Checkpoint file, written atomically'

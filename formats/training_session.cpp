@@ -123,6 +123,7 @@ LoadedModel train_model(const Dataset& data, const std::string& dataset_name, co
                            {"rollout", options.train.rollout},
                            {"seed", options.train.seed},
                            {"windows", dataset.windows.size()}};
+    if (options.train.rest_start > 0) model.info.training["rest_start"] = options.train.rest_start;
     if (options.train.style_dropout > 0) model.info.training["style_dropout"] = options.train.style_dropout;
     if (!init.empty()) model.info.training["init"] = init;
   };

@@ -176,7 +176,7 @@ ad::Var bone_length_loss(const Batch& batch, const Normalisation& n, const ad::V
 }
 
 void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, float noise,
-                       std::uint64_t noise_seed, float free_share) {
+                       std::uint64_t noise_seed, float free_share, float rest_share) {
   const FlowConfig& c = flow.config();
   const int tau = c.context_frames, pose = c.pose_size, disp = c.displacement_size;
   if (tau == 0) return;
@@ -187,10 +187,21 @@ void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, f
   Generator generator(flow, n, windows);
   FrameControl control{Eigen::MatrixXf(windows, disp), std::vector<Eigen::Index>(windows),
                        std::vector<Eigen::Index>(windows)};
+  // Standstill windows: the mean pose (0 normalised), not moving (0 raw displacement and clock).
+  std::mt19937_64 rest_noise(noise_seed + 2);
+  std::bernoulli_distribution rest_draw(rest_share);
+  std::vector<bool> rest(static_cast<size_t>(windows));
+  for (int w = 0; w < windows; ++w) rest[static_cast<size_t>(w)] = rest_share > 0 && rest_draw(rest_noise);
+  const Eigen::RowVectorXf still_pose = Eigen::RowVectorXf::Zero(pose);
+  const Eigen::RowVectorXf still_move = normalised(Eigen::MatrixXf::Zero(1, disp), n, pose).row(0);
   for (int w = 0; w < windows; ++w) {
     const Eigen::RowVectorXf first = condition.row(static_cast<Eigen::Index>(w) * modelled);
-    const ad::Matrix poses = first.segment(c.pose_column(0), tau * pose).reshaped<Eigen::RowMajor>(tau, pose);
-    const ad::Matrix moves = first.segment(c.displacement_column(0), tau * disp).reshaped<Eigen::RowMajor>(tau, disp);
+    ad::Matrix poses = first.segment(c.pose_column(0), tau * pose).reshaped<Eigen::RowMajor>(tau, pose);
+    ad::Matrix moves = first.segment(c.displacement_column(0), tau * disp).reshaped<Eigen::RowMajor>(tau, disp);
+    if (rest[static_cast<size_t>(w)]) {
+      poses.rowwise() = still_pose;
+      moves.rowwise() = still_move;
+    }
     generator.start(w, denormalised(poses, n, 0), denormalised(moves, n, pose));
     control.styles[w] = batch.input.styles[static_cast<size_t>(w) * modelled];
     control.contents[w] = condition_content(c, condition, static_cast<Eigen::Index>(w) * modelled);
@@ -226,12 +237,19 @@ void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, f
     const ad::Matrix generated = normalised(generator.next(latents, control), n, 0);
     for (int w = 0; w < windows; ++w) own.row(static_cast<Eigen::Index>(w) * modelled + m) = generated.row(w);
   }
-  // Row m's context frame k is the window's frame m + k: generated from frame tau on.
+  // Row m's context frame k is the window's frame m + k: generated from frame tau on, and
+  // before it, in a standstill window, standing still.
   for (int w = 0; w < windows; ++w)
-    for (int m = 0; m < modelled; ++m)
+    for (int m = 0; m < modelled; ++m) {
+      auto row = condition.row(static_cast<Eigen::Index>(w) * modelled + m);
       for (int k = std::max(0, tau - m); k < tau; ++k)
-        condition.row(static_cast<Eigen::Index>(w) * modelled + m).segment(c.pose_column(k), pose) =
-            own.row(static_cast<Eigen::Index>(w) * modelled + m + k - tau);
+        row.segment(c.pose_column(k), pose) = own.row(static_cast<Eigen::Index>(w) * modelled + m + k - tau);
+      if (rest[static_cast<size_t>(w)])
+        for (int k = 0; k < tau - m; ++k) {
+          row.segment(c.pose_column(k), pose) = still_pose;
+          row.segment(c.displacement_column(k), disp) = still_move;
+        }
+    }
   batch.input.condition = ad::constant(std::move(condition));
 }
 
@@ -335,7 +353,8 @@ StepLosses Trainer::step() {
   const float free_share = free_rollout_share(options_, step_);
   auto part_losses = [&](size_t t, ad::GradientBuffer* gradients, float share) {
     if (options_.rollout > 0) {
-      roll_out_contexts(flow_, normalisation_, batches[t], options_.rollout, rollout_seeds[t], free_share);
+      roll_out_contexts(flow_, normalisation_, batches[t], options_.rollout, rollout_seeds[t], free_share,
+                        options_.rest_start);
       drop_contexts(batches[t], flow_.config(), options_.context.dropout, rollout_seeds[t] + 1);
     }
     if (options_.style_dropout > 0) drop_styles(batches[t], flow_.config(), options_.style_dropout, style_seeds[t]);

@@ -56,6 +56,12 @@ struct TrainOptions {
   // contexts drift as generated ones do and the model learns the real frames, its labels
   // and gait clock, under them.
   float free_rollout = 0.0f;
+  // The share of windows rolled out from a standstill instead of their first tau real
+  // frames: the context starts as the mean pose, not moving (zero displacement, no gait
+  // clock), and the model learns the window's real frames from it and from its own frames
+  // after it. The data holds no start from rest; generation starts off from one at a path's
+  // beginning and after every stop, and without it the style comes back only slowly.
+  float rest_start = 0.0f;
   // Draw a training window of a content that has n training windows with probability
   // proportional to n^-content_balance: 0 draws every window alike (Xia's walks are 68% of
   // them, its runs 9%), 1 every content alike.
@@ -125,10 +131,13 @@ ad::Var bone_length_loss(const Batch& batch, const Normalisation& normalisation,
 // TrainOptions::rollout): latents of the real frames plus noise of standard deviation
 // `noise`, drawn with a generator seeded by noise_seed; or, for a window drawn with
 // probability free_share, latents drawn from its style's component (TrainOptions::
-// free_rollout). The batch's rows are whole windows from their first modelled frame
-// (make_batch), its context clean.
+// free_rollout). A window drawn with probability rest_share (by a generator seeded by
+// noise_seed + 2) starts from a standstill instead of its real first frames (TrainOptions::
+// rest_start): those context frames become the mean pose with zero displacement and no
+// clock, in the rollout and in the rows' conditions. The batch's rows are whole windows
+// from their first modelled frame (make_batch), its context clean.
 void roll_out_contexts(const Flow& flow, const Normalisation& normalisation, Batch& batch, float noise,
-                       std::uint64_t noise_seed, float free_share = 0.0f);
+                       std::uint64_t noise_seed, float free_share = 0.0f, float rest_share = 0.0f);
 // The share of windows rolled out free at a step (TrainOptions::free_rollout): 0 until a
 // quarter of the steps, growing linearly to free_rollout at half of them, then constant.
 // Free rollouts of an untrained model run away (from the first steps, the loss diverges

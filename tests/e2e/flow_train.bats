@@ -60,6 +60,20 @@ print("ok")' plain.npz a.npz
   assert_output ok
 }
 
+@test "--rest-start trains another model, the same for the same seed, and records it" {
+  need_numpy
+  run -0 train "$DATASET" --steps 3 -q -o plain.npz
+  run -0 train "$DATASET" --steps 3 -q --rest-start 0.5 -o a.npz
+  run -0 train "$DATASET" --steps 3 -q --rest-start 0.5 -o b.npz
+  cmp a.npz b.npz
+  ! cmp -s a.npz plain.npz
+  run -0 py '
+plain, rested = (json.loads(str(np.load(f)["training"])) for f in sys.argv[1:])
+assert "rest_start" not in plain and rested["rest_start"] == 0.5, (plain, rested)
+print("ok")' plain.npz a.npz
+  assert_output ok
+}
+
 @test "resuming from a checkpoint gives the model of the run that was not interrupted" {
   run -0 train "$DATASET" --steps 4 -q -o straight.npz
   run -0 train "$DATASET" --steps 4 --stop-after 2 -q --checkpoint run.ckpt -o half.npz
@@ -250,6 +264,12 @@ print("ok")' first.npz "$stderr"
   run --separate-stderr train "$DATASET" --style-dropout 1.5 -o out.npz
   assert_failure 2
   assert_usage_line "--style-dropout" "out of range"
+  run --separate-stderr train "$DATASET" --rollout 0 --rest-start 0.3 -o out.npz
+  assert_failure 2
+  assert_usage_line "--rest-start needs --rollout above 0"
+  run --separate-stderr train "$DATASET" --rest-start -0.1 -o out.npz
+  assert_failure 2
+  assert_usage_line "--rest-start" "out of range"
   run --separate-stderr "$SVR_BIN/flow-train" --preset tiny "$DATASET" --window 10 --steps 1 -o out.npz
   assert_failure 2
   assert_usage_line "leaves no frame after the 10 context frames"

@@ -177,6 +177,40 @@ TEST(RollOut, FreeRollOutsDecodeTheirOwnDrawsNotTheRealFramesLatents) {
   EXPECT_GT((followed.input.condition.value() - clean.input.condition.value()).cwiseAbs().maxCoeff(), 1e-2f);
 }
 
+TEST(RollOut, StandstillWindowsStartFromTheMeanPoseNotMoving) {
+  Fixture f;
+  const int tau = f.config.context_frames, pose = f.config.pose_size, disp = f.config.displacement_size;
+  const int modelled = 14 - tau;
+  const Normalisation n = normalisation_of(f.dataset);
+  const Batch clean = f.batch();
+  Batch moving = f.batch(), unchanged = f.batch(), still = f.batch();
+  roll_out_contexts(*f.flow, n, moving, 0.5f, 1);
+  roll_out_contexts(*f.flow, n, unchanged, 0.5f, 1, 0.0f, 0.0f);
+  EXPECT_EQ(unchanged.input.condition.value(), moving.input.condition.value());  // share 0: as before
+  roll_out_contexts(*f.flow, n, still, 0.5f, 1, 0.0f, 1.0f);
+  const ad::Matrix &a = still.input.condition.value(), &b = clean.input.condition.value();
+  const Eigen::RowVectorXf standing = normalised(Eigen::MatrixXf::Zero(1, disp), n, pose).row(0);
+  for (int w = 0; w < 2; ++w)
+    for (int m = 0; m < modelled; ++m) {
+      const Eigen::Index row = w * modelled + m;
+      for (int k = 0; k < tau - m; ++k) {  // the real frames of the context: standing still
+        EXPECT_EQ(a.row(row).segment(f.config.pose_column(k), pose).cwiseAbs().maxCoeff(), 0.0f);
+        EXPECT_EQ(a.row(row).segment(f.config.displacement_column(k), disp), standing);
+      }
+      for (int k = std::max(0, tau - m); k <= tau; ++k)  // the window's own displacements stay
+        EXPECT_EQ(a.row(row).segment(f.config.displacement_column(k), disp),
+                  b.row(row).segment(f.config.displacement_column(k), disp));
+    }
+  // The frames generated from the standstill are not those generated from the real start.
+  const ad::Matrix& c = moving.input.condition.value();
+  EXPECT_GT((a.row(modelled - 1).segment(f.config.pose_column(tau - 1), pose) -
+             c.row(modelled - 1).segment(f.config.pose_column(tau - 1), pose)).cwiseAbs().maxCoeff(), 1e-3f);
+  // Labels and the modelled frames stay.
+  const Eigen::Index labels = f.config.style_column(0);
+  EXPECT_EQ(a.rightCols(a.cols() - labels), b.rightCols(b.cols() - labels));
+  EXPECT_EQ(still.x, clean.x);
+}
+
 TEST(RollOut, TheFreeShareGrowsFromAQuarterToHalfOfTheSteps) {
   TrainOptions options;
   options.steps = 101;
