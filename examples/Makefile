@@ -11,7 +11,7 @@ OUT  ?= out
 
 XIA := $(DATA)/mocap_xia
 
-.PHONY: demo default-model stitched-model remeasure speeds ablations ablations-more drawn-paths classifiers paper-table clean
+.PHONY: demo default-model stitched-model rest-start-model remeasure speeds ablations ablations-more drawn-paths classifiers paper-table clean
 demo: | $(OUT)
 ifneq ($(wildcard $(XIA)/proud_01_000.bvh),)
 	$(BIN)/bvh-import $(XIA)/proud_01_000.bvh -o $(OUT)/proud_walk.json
@@ -57,6 +57,14 @@ stitched-model: | $(OUT)
 	  $(STITCHED_OPTIONS) \
 	  --checkpoint-every 500 --checkpoint $(OUT)/stitched.ckpt.npz $(if $(RESUME),--resume $(OUT)/stitched.ckpt.npz) \
 	  --log $(OUT)/stitched.log.jsonl -o $(OUT)/stitched.npz
+
+# The default recipe with 30% of the windows rolled out from a standstill (flow-train(1),
+# --rest-start): measured against the default model in the README ("Starting off"); not
+# committed. 30 minutes on two cores.
+rest-start-model: | $(OUT)
+	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
+	$(TRAIN) --rest-start 0.3 --checkpoint $(OUT)/rest-start.ckpt.npz \
+	  $(if $(RESUME),--resume $(OUT)/rest-start.ckpt.npz) --log $(OUT)/rest-start.log.jsonl -o $(OUT)/rest-start.npz
 
 # The default model's gait cadence and latent process, measured again on the official Xia
 # training split by this release's flow-train (--remeasure), without training: training
