@@ -92,16 +92,16 @@ std::string encode(const SpeedDictionary& dictionary) {
   for (size_t i = 0; i < dictionary.entries.size(); ++i) {
     const GaitStatistics& e = dictionary.entries[i];
     Json entry = {{"style", e.style},
-                        {"content", e.content},
-                        {"clips", e.num_clips},
-                        {"frames", e.num_frames},
-                        {"speed", e.speed},
-                        {"speed_spread", e.speed_spread},
-                        {"speed_min", e.speed_min},
-                        {"speed_max", e.speed_max},
-                        {"acceleration", e.acceleration},
-                        {"lateral_acceleration", e.lateral_acceleration},
-                        {"turning_rate", e.turning_rate}};
+                  {"content", e.content},
+                  {"clips", e.num_clips},
+                  {"frames", e.num_frames},
+                  {"speed", e.speed},
+                  {"speed_spread", e.speed_spread},
+                  {"speed_min", e.speed_min},
+                  {"speed_max", e.speed_max},
+                  {"acceleration", e.acceleration},
+                  {"lateral_acceleration", e.lateral_acceleration},
+                  {"turning_rate", e.turning_rate}};
     if (!e.borrowed.empty()) entry["borrowed"] = e.borrowed;
     out += (i ? ",\n  " : "\n  ") + entry.dump();
   }

@@ -20,9 +20,9 @@
 //      ...]}                                          styles (written only when there are)
 // In an entry, style, content, speed, acceleration, lateral_acceleration and turning_rate
 // are required; speed_spread defaults to 0, speed_min and speed_max to speed, clips and
-// frames to 0, borrowed to none. Every other key is optional; a key not listed here is an error. The writer
-// puts one entry on a line, sorted by style and content, every number in the shortest form
-// that reads back to the same double.
+// frames to 0, borrowed to none. Every other key is optional; a key not listed here is an
+// error. The writer puts one entry on a line, sorted by style and content, every number in
+// the shortest form that reads back to the same double.
 #pragma once
 
 #include <string>
