@@ -45,8 +45,8 @@ print("ok")' "$CONTROL" motion.npz
   run -0 sample "$CONTROL" --seed 5 -o c.json
   run -0 sample "$CONTROL" --seed 4 -t 0.2 -o d.json
   cmp a.json b.json
-  ! cmp -s a.json c.json
-  ! cmp -s a.json d.json
+  ! cmp -s a.json c.json || fail "a.json and c.json are the same bytes"
+  ! cmp -s a.json d.json || fail "a.json and d.json are the same bytes"
 }
 
 @test "--style-strength and --content-strength weigh the labels: 1.5 and 1 by default, recorded; 0 is a usage error" {
@@ -55,8 +55,8 @@ print("ok")' "$CONTROL" motion.npz
   run -0 sample "$CONTROL" --seed 4 --style-strength 1 -o trained.json
   run -0 sample "$CONTROL" --seed 4 --content-strength 2 -o content.json
   cmp default.json same.json
-  ! cmp -s default.json trained.json
-  ! cmp -s default.json content.json
+  ! cmp -s default.json trained.json || fail "default.json and trained.json are the same bytes"
+  ! cmp -s default.json content.json || fail "default.json and content.json are the same bytes"
   run -0 jq -e '.metadata["flow-sample"] | .style_strength == 1 and .content_strength == 1' trained.json
   run -0 jq -e '.metadata["flow-sample"] | .style_strength == 1.5 and .content_strength == 2' content.json
   for bad in "--style-strength 0" "--content-strength -1" "--style-strength 6" "--content-strength nan"; do

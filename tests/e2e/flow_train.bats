@@ -43,35 +43,31 @@ print("ok")' model.npz
   run -0 train "$DATASET" --steps 3 -q --seed 5 -o b.npz
   run -0 train "$DATASET" --steps 3 -q --seed 6 -o c.npz
   cmp a.npz b.npz
-  ! cmp -s a.npz c.npz
+  ! cmp -s a.npz c.npz || fail "a.npz and c.npz are the same bytes"
+}
+
+# OPTION KEY: trained with OPTION 0.5 the model is another than without it, the same bytes
+# for the same seed, and its training record holds KEY = 0.5 (and none without it).
+trains_and_records() {
+  need_numpy
+  run -0 train "$DATASET" --steps 3 -q -o plain.npz
+  run -0 train "$DATASET" --steps 3 -q "$1" 0.5 -o a.npz
+  run -0 train "$DATASET" --steps 3 -q "$1" 0.5 -o b.npz
+  cmp a.npz b.npz
+  ! cmp -s a.npz plain.npz || fail "$1 0.5 trained the model trained without it"
+  run -0 py '
+plain, used = (json.loads(str(np.load(f)["training"])) for f in sys.argv[1:3])
+assert sys.argv[3] not in plain and used[sys.argv[3]] == 0.5, (plain, used)
+print("ok")' plain.npz a.npz "$2"
+  assert_output ok
 }
 
 @test "--style-dropout trains another model, the same for the same seed, and records it" {
-  need_numpy
-  run -0 train "$DATASET" --steps 3 -q -o plain.npz
-  run -0 train "$DATASET" --steps 3 -q --style-dropout 0.5 -o a.npz
-  run -0 train "$DATASET" --steps 3 -q --style-dropout 0.5 -o b.npz
-  cmp a.npz b.npz
-  ! cmp -s a.npz plain.npz
-  run -0 py '
-plain, dropped = (json.loads(str(np.load(f)["training"])) for f in sys.argv[1:])
-assert "style_dropout" not in plain and dropped["style_dropout"] == 0.5, (plain, dropped)
-print("ok")' plain.npz a.npz
-  assert_output ok
+  trains_and_records --style-dropout style_dropout
 }
 
 @test "--rest-start trains another model, the same for the same seed, and records it" {
-  need_numpy
-  run -0 train "$DATASET" --steps 3 -q -o plain.npz
-  run -0 train "$DATASET" --steps 3 -q --rest-start 0.5 -o a.npz
-  run -0 train "$DATASET" --steps 3 -q --rest-start 0.5 -o b.npz
-  cmp a.npz b.npz
-  ! cmp -s a.npz plain.npz
-  run -0 py '
-plain, rested = (json.loads(str(np.load(f)["training"])) for f in sys.argv[1:])
-assert "rest_start" not in plain and rested["rest_start"] == 0.5, (plain, rested)
-print("ok")' plain.npz a.npz
-  assert_output ok
+  trains_and_records --rest-start rest_start
 }
 
 @test "resuming from a checkpoint gives the model of the run that was not interrupted" {
@@ -81,7 +77,7 @@ print("ok")' plain.npz a.npz
   assert_success
   [[ $stderr == *"resuming at step 2"* ]] || fail "no resume line: $stderr"
   cmp straight.npz resumed.npz
-  ! cmp -s straight.npz half.npz
+  ! cmp -s straight.npz half.npz || fail "straight.npz and half.npz are the same bytes"
 }
 
 @test "a model file is not a dataset: exit 1, one line" {

@@ -211,7 +211,7 @@ print("ok")' control.json "$E2E_DIR/../../examples/models/default.speeds.json"
   run -0 vd "$STRAIGHT" --plan 'walk:5m,walk' --speed-variation 1 --seed 7 -o b.json
   run -0 vd "$STRAIGHT" --plan 'walk:5m,walk' --speed-variation 1 --seed 8 -o c.json
   cmp a.json b.json
-  ! cmp -s a.json c.json
+  ! cmp -s a.json c.json || fail "a.json and c.json are the same bytes"
   run -0 jq -e '.metadata["velocity-design"] | .seed == 7 and .speed_variation == 1 and
                 (.segments[0].speed != .segments[1].speed)' a.json
 }
