@@ -192,14 +192,13 @@ void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, f
   std::bernoulli_distribution rest_draw(rest_share);
   std::vector<bool> rest(static_cast<size_t>(windows));
   for (int w = 0; w < windows; ++w) rest[static_cast<size_t>(w)] = rest_share > 0 && rest_draw(rest_noise);
-  const Eigen::RowVectorXf still_pose = Eigen::RowVectorXf::Zero(pose);
   const Eigen::RowVectorXf still_move = normalised(Eigen::MatrixXf::Zero(1, disp), n, pose).row(0);
   for (int w = 0; w < windows; ++w) {
     const Eigen::RowVectorXf first = condition.row(static_cast<Eigen::Index>(w) * modelled);
     ad::Matrix poses = first.segment(c.pose_column(0), tau * pose).reshaped<Eigen::RowMajor>(tau, pose);
     ad::Matrix moves = first.segment(c.displacement_column(0), tau * disp).reshaped<Eigen::RowMajor>(tau, disp);
     if (rest[static_cast<size_t>(w)]) {
-      poses.rowwise() = still_pose;
+      poses.setZero();
       moves.rowwise() = still_move;
     }
     generator.start(w, denormalised(poses, n, 0), denormalised(moves, n, pose));
@@ -246,7 +245,7 @@ void roll_out_contexts(const Flow& flow, const Normalisation& n, Batch& batch, f
         row.segment(c.pose_column(k), pose) = own.row(static_cast<Eigen::Index>(w) * modelled + m + k - tau);
       if (rest[static_cast<size_t>(w)])
         for (int k = 0; k < tau - m; ++k) {
-          row.segment(c.pose_column(k), pose) = still_pose;
+          row.segment(c.pose_column(k), pose).setZero();
           row.segment(c.displacement_column(k), disp) = still_move;
         }
     }
