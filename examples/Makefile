@@ -11,7 +11,7 @@ OUT  ?= out
 
 XIA := $(DATA)/mocap_xia
 
-.PHONY: demo default-model stitched-model rest-start-model remeasure speeds ablations ablations-more drawn-paths classifiers paper-table clean
+.PHONY: demo default-model stitched-model remeasure speeds ablations ablations-more drawn-paths classifiers paper-table clean
 demo: | $(OUT)
 ifneq ($(wildcard $(XIA)/proud_01_000.bvh),)
 	$(BIN)/bvh-import $(XIA)/proud_01_000.bvh -o $(OUT)/proud_walk.json
@@ -36,19 +36,25 @@ endif
 	@echo "demo: wrote the imported clips, the dataset and the generated motions in $(OUT)/" >&2
 
 # The default model committed in models/, from the official Xia training split: the
-# command that made models/default.npz and models/default.log.jsonl (38 minutes alone on
+# command that made models/default.npz and models/default.log.jsonl (30 minutes alone on
 # two cores). Checkpoints go to $(OUT); an interrupted run continues with RESUME=1.
+# REST_START, the share of windows rolled out from a standstill (flow-train(1),
+# --rest-start); REST_START=0 trains the recipe of the earlier default model (the README,
+# "Why the model is trained from standstills").
 TRAIN_STEPS ?= 12000
-TRAIN := $(BIN)/flow-train $(OUT)/xia-dataset.npz --steps $(TRAIN_STEPS) --checkpoint-every 500
+REST_START ?= 0.3
+TRAIN := $(BIN)/flow-train $(OUT)/xia-dataset.npz --steps $(TRAIN_STEPS) --rest-start $(REST_START) \
+  --checkpoint-every 500
 default-model: | $(OUT)
 	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
 	$(TRAIN) --checkpoint $(OUT)/default.ckpt.npz $(if $(RESUME),--resume $(OUT)/default.ckpt.npz) \
 	  --log models/default.log.jsonl -o models/default.npz
 
-# A model on longer training clips: the default recipe on windows of 64 frames, 16 a step
-# (as many modelled frames a step), with each style's training walks and runs also stitched
-# into longer clips (bvh-import(1), --stitch). Measured against the default model in the
-# README ("Longer training clips"); not committed. 26 minutes alone on two cores.
+# A model on longer training clips: the earlier default recipe (without --rest-start) on
+# windows of 64 frames, 16 a step (as many modelled frames a step), with each style's
+# training walks and runs also stitched into longer clips (bvh-import(1), --stitch).
+# Measured against the earlier default model in the README ("Longer training clips"); not
+# committed. 26 minutes alone on two cores.
 # STITCHED_OPTIONS, more options of flow-train (the README's --continuity-weight 600).
 STITCHED_OPTIONS ?=
 stitched-model: | $(OUT)
@@ -57,14 +63,6 @@ stitched-model: | $(OUT)
 	  $(STITCHED_OPTIONS) \
 	  --checkpoint-every 500 --checkpoint $(OUT)/stitched.ckpt.npz $(if $(RESUME),--resume $(OUT)/stitched.ckpt.npz) \
 	  --log $(OUT)/stitched.log.jsonl -o $(OUT)/stitched.npz
-
-# The default recipe with 30% of the windows rolled out from a standstill (flow-train(1),
-# --rest-start): measured against the default model in the README ("Starting off"); not
-# committed. 30 minutes on two cores.
-rest-start-model: | $(OUT)
-	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
-	$(TRAIN) --rest-start 0.3 --checkpoint $(OUT)/rest-start.ckpt.npz \
-	  $(if $(RESUME),--resume $(OUT)/rest-start.ckpt.npz) --log $(OUT)/rest-start.log.jsonl -o $(OUT)/rest-start.npz
 
 # The default model's gait cadence and latent process, measured again on the official Xia
 # training split by this release's flow-train (--remeasure), without training: training

@@ -50,8 +50,9 @@ def percent(value):
 
 def contexts(report):
     """How the model's training contexts were made, from the training record in its file,
-    whether its control has the gait clock, and the weights of its foot contact and bone
-    length losses and its content balance when it was trained with them."""
+    the share of its rollouts started from a standstill, whether its control has the gait
+    clock, and the weights of its foot contact and bone length losses and its content
+    balance when it was trained with them."""
     training = report["model"].get("training") or {}
     more = ", gait clock" if report["model"].get("config", {}).get("gait_clock") else ""
     if training.get("foot_contact_weight", 0) > 0:
@@ -61,7 +62,10 @@ def contexts(report):
     if training.get("content_balance", 0) > 0:
         more += ", content balance %g" % training["content_balance"]
     if training.get("rollout", 0) > 0:
-        return "own rollouts, latent noise %g%s" % (training["rollout"], more)
+        standstill = ""
+        if training.get("rest_start", 0) > 0:
+            standstill = ", %.0f%% from a standstill" % (100 * training["rest_start"])
+        return "own rollouts, latent noise %g%s%s" % (training["rollout"], standstill, more)
     if "context_noise" in training:
         return "data's, noise up to %g%s" % (training["context_noise"], more)
     return "–"

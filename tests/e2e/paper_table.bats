@@ -20,7 +20,7 @@ setup() {
   "$SVR_BIN/bvh-import" -q --dataset "$SYN" --window 16 --test-fraction 0.3 -o dataset.npz
   mkdir models ablations
   "$SVR_BIN/flow-train" -q --preset tiny --window 16 --batch-size 8 --steps 20 --seed 1 --context-noise 1 \
-    --evaluate-every 10 dataset.npz --log models/tiny.log.jsonl -o models/tiny.npz
+    --rest-start 0.5 --evaluate-every 10 dataset.npz --log models/tiny.log.jsonl -o models/tiny.npz
   "$SVR_BIN/flow-train" -q --preset tiny --window 16 --batch-size 8 --steps 20 --seed 1 --context-noise 1 \
     --rollout 0 --evaluate-every 10 --latent gaussian-mixture dataset.npz --log ablations/gaussian-mixture.log.jsonl \
     -o ablations/gaussian-mixture.npz
@@ -35,7 +35,9 @@ setup() {
   [[ -f classifiers.npz ]] || fail "make classifiers wrote no classifiers.npz"
   run -0 make -s -C "$ROOT/examples" paper-table "${vars[@]}"
   table=$(cat paper/table.md)
-  [[ $table == *"| FlowSMM (default model) | 20 | own rollouts, latent noise 0.5, gait clock, foot contact 15 |"* ]] ||
+  flowsmm="| FlowSMM (default model) | 20 | own rollouts, latent noise 0.5, 50% from a standstill, gait clock,"
+  flowsmm+=" foot contact 15 |"
+  [[ $table == *"$flowsmm"* ]] ||
     fail "no FlowSMM row: $table"
   [[ $table == *"| Gaussian-mixture latent | 20 | data's, noise up to 1, gait clock, foot contact 15 |"* ]] || fail "no ablation row: $table"
   [[ $table == *"single actnorm (no model file; its log stops at step 21, diverged: flow-train stopped it"* ]] ||
