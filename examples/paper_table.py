@@ -119,13 +119,16 @@ def unfinished(item):
     best = min(tests, key=lambda t: t[1])
     label = NAMES.get(name, name)
     text = f"{label} (no model file; its log stops at step {rows[-1]['step']:,}"
+    if best == tests[-1]:
+        test_nll = f"test NLL {best[1]:.1f} per frame at step {best[0]:,}, its best"
+    else:
+        test_nll = (f"test NLL {best[1]:.1f} per frame at its best (step {best[0]:,}), "
+                    f"{tests[-1][1]:.1f} at step {tests[-1][0]:,}")
     if rows[-1].get("diverged"):
         text += (f", diverged: flow-train stopped it, its training loss {rows[-1]['loss']:.3g}; "
-                 f"test NLL {best[1]:.1f} per frame at its best (step {best[0]:,}), "
-                 f"{tests[-1][1]:.1f} at step {tests[-1][0]:,})")
+                 f"{test_nll})")
     elif tests[-1][1] > best[1] + 50:
-        text += (f", diverged: test NLL {best[1]:.1f} per frame at its best (step {best[0]:,}), "
-                 f"{tests[-1][1]:.1f} at step {tests[-1][0]:,})")
+        text += f", diverged: {test_nll})"
     else:
         text += f", test NLL {tests[-1][1]:.1f})"
     return text
