@@ -39,12 +39,15 @@ endif
 # command that made models/default.npz and models/default.log.jsonl (30 minutes alone on
 # two cores). Checkpoints go to $(OUT); an interrupted run continues with RESUME=1.
 # REST_START, the share of windows rolled out from a standstill (flow-train(1),
-# --rest-start); REST_START=0 trains the recipe of the earlier default model (the README,
-# "Why the model is trained from standstills").
+# --rest-start); REST_START=0 BONE_LENGTH=0 trains the recipe of the earlier default model
+# (the README, "Why the model is trained from standstills"). BONE_LENGTH, the weight of the
+# bone length loss (--bone-length-weight); BONE_LENGTH=0 trains the recipe of the default
+# model before it had one (the README, "Why the default model has a bone length loss").
 TRAIN_STEPS ?= 12000
 REST_START ?= 0.3
+BONE_LENGTH ?= 20
 TRAIN := $(BIN)/flow-train $(OUT)/xia-dataset.npz --steps $(TRAIN_STEPS) --rest-start $(REST_START) \
-  --checkpoint-every 500
+  --bone-length-weight $(BONE_LENGTH) --checkpoint-every 500
 default-model: | $(OUT)
 	$(BIN)/bvh-import -q --dataset $(XIA) -o $(OUT)/xia-dataset.npz
 	$(TRAIN) --checkpoint $(OUT)/default.ckpt.npz $(if $(RESUME),--resume $(OUT)/default.ckpt.npz) \

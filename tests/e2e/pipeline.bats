@@ -50,7 +50,7 @@ assert m["positions"][:, :, 1].min() > -0.1, "below the floor"' path.json contro
   done
 }
 
-@test "real data: generated walks keep bone lengths within 6% and jitter within 1.5 times the data's" {
+@test "real data: generated walks keep bone lengths within 5% and jitter within 1.5 times the data's" {
   need_xia
   need_jq
   for style in angry childlike depressed neutral old proud sexy strutting; do
@@ -63,7 +63,7 @@ assert m["positions"][:, :, 1].min() > -0.1, "below the floor"' path.json contro
   run -0 jq -s -c '{bones: (map(.motions[0].bone_deviation_percent) | add / length),
                     jitter_ratio: (map(.motions[0].jitter_ratio) | add / length)}' eval_*.json
   echo "$output" >&3
-  run -0 jq -e '.bones < 6 and .jitter_ratio < 1.5' <<<"$output"
+  run -0 jq -e '.bones < 5 and .jitter_ratio < 1.5' <<<"$output"
 }
 
 # footfix on generated motion: the feet of a generated walk creep while they stand; after
@@ -103,6 +103,21 @@ assert m["positions"][:, :, 1].min() > -0.1, "below the floor"' path.json contro
   jq -c '.all | {motions, style_recognition, content_recognition}' out/drawn-walks.json out/drawn-runs.json >&3
   jq -e '.all.content_recognition.right >= 58' out/drawn-walks.json >/dev/null ||
     fail "fewer than 58 of the 64 walks recognised as walks"
+}
+
+# The bones of the drawn walks and runs against the Xia actor's (every Xia clip has the same
+# skeleton): within 5%, as the README says.
+@test "real data: the drawn walks and runs keep the Xia actor's bone lengths within 5%" {
+  need_xia
+  need_jq
+  run -0 make -s -C "$E2E_DIR/../../examples" drawn-paths BIN="$SVR_BIN" OUT="$T/out" DRAWN_STYLES="old proud"
+  "$SVR_BIN/bvh-import" -q "$XIA/neutral_01_000.bvh" -o actor.json
+  for gait in walk run; do
+    "$SVR_BIN/motion-eval" -q --no-classifiers --reference actor.json --json "bones_$gait.json" out/drawn/*-"$gait"-*.npz
+    jq -c --arg gait "$gait" '{gait: $gait, bones: .all.bone_deviation_percent}' "bones_$gait.json" >&3
+    jq -e '.all.bone_deviation_percent < 5' "bones_$gait.json" >/dev/null ||
+      fail "the drawn ${gait}s' bones are $(jq '.all.bone_deviation_percent' "bones_$gait.json")% off the actor's"
+  done
 }
 
 # The issue's whole chain on real data: a generated walk and an imported Xia walk through
