@@ -148,8 +148,8 @@ GNUPLOT ?= gnuplot
 # FlowSMM is measured without them as well. Empty: not.
 LEAVE_OUT ?= old_16_000.bvh,strutting_01_000.bvh
 # Generation as the paper's: the labels at the strength every model was trained with, 1
-# (flow-sample's default is 1.5; the README measures both).
-PAPER_GENERATION ?= --style-strength 1
+# (flow-sample's default tells the style at 1.5 and runs at 2; the README measures both).
+PAPER_GENERATION ?= --style-strength 1 --content-strength 1
 ABLATION_NAMES := gaussian-mixture single-actnorm gaussian global-attention
 FOUND := $(foreach a,$(ABLATION_NAMES),$(if $(wildcard $(ABLATIONS)/$(a).npz),$(a)))
 paper-table: $(EVAL_DATASET)

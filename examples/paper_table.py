@@ -95,8 +95,15 @@ source = args.dataset_source or first["dataset"]
 smoothing = first["options"].get("smoothing_hz", 0)
 # Reports made before generation had label strengths say none: they generated at 1.
 options = first["options"]
-strengths = ", the labels at strength %g (style) and %g (content)" % (
-    options["style_strength"], options["content_strength"]) if "style_strength" in options else ""
+# The content's strength: one number (earlier reports), or each content's.
+content = options.get("content_strength", 1)
+if isinstance(content, dict):
+    content = ("%g" % next(iter(content.values())) if len(set(content.values())) == 1
+               else ", ".join("%s %g" % item for item in content.items()))
+else:
+    content = "%g" % content
+strengths = ", the labels at strength %g (style) and %s (content)" % (
+    options["style_strength"], content) if "style_strength" in options else ""
 lines.append("Test clips: the test split of `%s` (%d clips, %d frames at 30 fps; for the Xia data the "
              "official split, `aberman_test_files.txt`). Generation and transfer at temperature %g, "
              "%s%s, %d takes per test control, seed %d." % (

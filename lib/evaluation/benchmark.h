@@ -46,7 +46,7 @@ namespace svr {
 
 struct BenchmarkOptions {
   float temperature = kDefaultTemperature;  // of generation (flow-sample's default)
-  LabelStrength label_strength = kDefaultLabelStrength;  // of generation (SampleOptions)
+  LabelStrengths label_strength;  // of generation (SampleOptions)
   std::optional<float> latent_correlation;  // of generation (SampleOptions)
   double smoothing_hz = kDefaultSmoothingHz;  // of generation and transfer (SampleOptions)
   int takes = 5;             // generated takes per control

@@ -1,5 +1,6 @@
 #include "model/generation.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -9,20 +10,25 @@ namespace svr {
 namespace {
 
 void write_labels(ad::Matrix& condition, Eigen::Index row, const FlowConfig& config, Eigen::Index style,
-                  Eigen::Index content, LabelStrength strength = {}) {
+                  Eigen::Index content, float style_value = 1.0f, float content_value = 1.0f) {
   if (style < 0 || style >= config.num_styles || content < 0 || content >= config.num_contents)
     throw InputError("label index out of the model's range");
-  condition(row, config.style_column(static_cast<int>(style))) = strength.style;
-  condition(row, config.content_column(static_cast<int>(content))) = strength.content;
+  condition(row, config.style_column(static_cast<int>(style))) = style_value;
+  condition(row, config.content_column(static_cast<int>(content))) = content_value;
 }
+
+bool usable_strength(float value) { return std::isfinite(value) && value > 0.0f; }
 
 }  // namespace
 
 Generator::Generator(const Flow& flow, const Normalisation& normalisation, int sequences, LabelStrength strength)
     : flow_(flow), normalisation_(normalisation), strength_(strength) {
-  if (!(strength.style > 0.0f) || !(strength.content > 0.0f) || !std::isfinite(strength.style) ||
-      !std::isfinite(strength.content))
+  if (!usable_strength(strength.style) ||
+      !std::all_of(strength.contents.begin(), strength.contents.end(), usable_strength))
     throw InputError("generation: label strengths must be finite and above 0");
+  if (!strength.contents.empty() && strength.contents.size() != size_t(flow.config().num_contents))
+    throw InputError("generation: " + std::to_string(strength.contents.size()) + " content strengths for a model of " +
+                     std::to_string(flow.config().num_contents) + " contents");
   const FlowConfig& c = flow.config();
   poses_ = ad::Matrix::Zero(sequences, c.context_frames * c.pose_size);
   displacements_ = normalised(Eigen::MatrixXf::Zero(sequences, c.displacement_size), normalisation, c.pose_size)
@@ -49,16 +55,22 @@ Eigen::MatrixXf Generator::next(const ad::Matrix& z, const FrameControl& control
   const FlowConfig& c = flow_.config();
   const Eigen::Index rows = poses_.rows();
   if (z.rows() != rows || control.displacement.rows() != rows || control.styles.size() != size_t(rows) ||
-      control.contents.size() != size_t(rows))
+      control.contents.size() != size_t(rows) ||
+      (!control.content_strengths.empty() && control.content_strengths.size() != size_t(rows)))
     throw InputError("generation: the latents and controls do not have one row per sequence");
+  if (!std::all_of(control.content_strengths.begin(), control.content_strengths.end(), usable_strength))
+    throw InputError("generation: label strengths must be finite and above 0");
   const int tau = c.context_frames, pose = c.pose_size, disp = c.displacement_size;
   const ad::Matrix d = normalised(control.displacement, normalisation_, pose);
   condition_.middleCols(c.pose_column(0), tau * pose) = poses_;
   condition_.middleCols(c.displacement_column(0), tau * disp) = displacements_;
   condition_.middleCols(c.displacement_column(tau), disp) = d;
   condition_.rightCols(c.num_styles + c.num_contents).setZero();
-  for (Eigen::Index r = 0; r < rows; ++r)
-    write_labels(condition_, r, c, control.styles[size_t(r)], control.contents[size_t(r)], strength_);
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    const Eigen::Index content = control.contents[size_t(r)];
+    write_labels(condition_, r, c, control.styles[size_t(r)], content, strength_.style,
+                 control.content_strengths.empty() ? strength_.content(content) : control.content_strengths[size_t(r)]);
+  }
   const ad::Matrix x = flow_.inverse_next(z, condition_, control.styles, state_);
   // Slide the context by one frame.
   if (tau > 0) {

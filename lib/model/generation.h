@@ -15,21 +15,21 @@ struct FrameControl {
   Eigen::MatrixXf displacement;      // rows x 3: d_t of this frame
   std::vector<Eigen::Index> styles;  // the model's label indices
   std::vector<Eigen::Index> contents;
+  // The value of each row's content one-hot, instead of the generator's LabelStrength;
+  // empty: the generator's.
+  std::vector<float> content_strengths = {};
 };
 
 // How strongly generation is told each frame's labels: the values it writes in the style and
 // content one-hots of the flow's condition, where training always writes 1. Above 1 the
 // condition goes on past the label's, along the line from no label (zeros) through it, as
 // classifier-free guidance extrapolates; 1 is the model as trained. Encoding (encode_clip)
-// always writes 1.
+// always writes 1. Set by name: synthesis/synthesis.h, LabelStrengths.
 struct LabelStrength {
   float style = 1.0f;
-  float content = 1.0f;
+  std::vector<float> contents;  // by the model's content index; empty: 1 for every content
+  float content(Eigen::Index index) const { return contents.empty() ? 1.0f : contents[size_t(index)]; }
 };
-// flow-sample's default: the styles are recognised more often than at 1, along the Xia test
-// controls, designed paths and drawn paths alike, the bones a little further from their
-// lengths (README).
-inline constexpr LabelStrength kDefaultLabelStrength{1.5f, 1.0f};
 
 // Frame-by-frame generation of several sequences at once (they share the matrix products):
 // each new pose is the inverse flow of its latent under the context of the poses generated

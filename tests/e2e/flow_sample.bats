@@ -49,22 +49,43 @@ print("ok")' "$CONTROL" motion.npz
   ! cmp -s a.json d.json || fail "a.json and d.json are the same bytes"
 }
 
-@test "--style-strength and --content-strength weigh the labels: 1.5 and 1 by default, recorded; 0 is a usage error" {
+@test "--style-strength and --content-strength weigh the labels: the style at 1.5 and runs at 2 by default, recorded; bad values are errors" {
+  "$SVR_BIN/bvh-import" -q "$SYN/old_13_000.bvh" -o run.json
   run -0 sample "$CONTROL" --seed 4 -o default.json
-  run -0 sample "$CONTROL" --seed 4 --style-strength 1.5 --content-strength 1 -o same.json
+  run -0 sample "$CONTROL" --seed 4 --style-strength 1.5 --content-strength 1,run=2 -o same.json
   run -0 sample "$CONTROL" --seed 4 --style-strength 1 -o trained.json
   run -0 sample "$CONTROL" --seed 4 --content-strength 2 -o content.json
   cmp default.json same.json
   ! cmp -s default.json trained.json || fail "default.json and trained.json are the same bytes"
   ! cmp -s default.json content.json || fail "default.json and content.json are the same bytes"
-  run -0 jq -e '.metadata["flow-sample"] | .style_strength == 1 and .content_strength == 1' trained.json
-  run -0 jq -e '.metadata["flow-sample"] | .style_strength == 1.5 and .content_strength == 2' content.json
-  for bad in "--style-strength 0" "--content-strength -1" "--style-strength 6" "--content-strength nan"; do
+  # A run is told at 2 by default, as by name; a bare value alone tells every content.
+  run -0 sample run.json --seed 4 -o run-default.json
+  run -0 sample run.json --seed 4 --content-strength run=2 -o run-same.json
+  run -0 sample run.json --seed 4 --content-strength 1 -o run-trained.json
+  cmp run-default.json run-same.json
+  ! cmp -s run-default.json run-trained.json || fail "run-default.json and run-trained.json are the same bytes"
+  run -0 jq -e '.metadata["flow-sample"] | .style_strength == 1.5 and .content_strength == {"run": 2, "walk": 1}' \
+    default.json
+  run -0 jq -e '.metadata["flow-sample"] | .style_strength == 1 and .content_strength == {"run": 2, "walk": 1}' \
+    trained.json
+  run -0 jq -e '.metadata["flow-sample"].content_strength == {"run": 2, "walk": 2}' content.json
+  run -0 jq -e '.metadata["flow-sample"].content_strength == {"run": 1, "walk": 1}' run-trained.json
+  for bad in "--style-strength 0" "--style-strength 6" "--style-strength nan"; do
     run --separate-stderr sample "$CONTROL" $bad -o bad.json
     assert_failure 2
     assert_usage_line "${bad% *}" "above 0, at most 5"
     assert_no_output_file . bad.json
   done
+  for bad in -1 nan run=6 run= =2 1,2 run=1,run=2 run:2; do
+    run --separate-stderr sample "$CONTROL" --content-strength "$bad" -o bad.json
+    assert_failure 2
+    assert_usage_line "--content-strength: '$bad' is not C, NAME=C or both" "each C above 0 and at most 5"
+    assert_no_output_file . bad.json
+  done
+  run --separate-stderr sample "$CONTROL" --content-strength dance=2 -o bad.json
+  assert_failure 1
+  assert_error_line "" "the content strength names 'dance', which the model does not have (its contents: run, walk)"
+  assert_no_output_file . bad.json
 }
 
 @test "latents follow the model's latent process; --latent-correlation 0 draws each frame on its own" {

@@ -125,8 +125,8 @@ print("ok")' again.npz
   # The label strengths: recorded, generation's own; transfer decodes at 1 whatever they are.
   run -0 evaluate -q --benchmark --dataset "$DATASET" -m "$TINY" -n 2 --long-frames 60 --style-strength 1 \
     --content-strength 2 --json d.json
-  run -0 jq -e --slurpfile a a.json '.options.style_strength == 1 and .options.content_strength == 2
-    and $a[0].options.style_strength == 1.5 and $a[0].options.content_strength == 1
+  run -0 jq -e --slurpfile a a.json '.options.style_strength == 1 and .options.content_strength == {"run": 2, "walk": 2}
+    and $a[0].options.style_strength == 1.5 and $a[0].options.content_strength == {"run": 2, "walk": 1}
     and .lines[1] != $a[0].lines[1] and .lines[3] != $a[0].lines[3] and .lines[2] == $a[0].lines[2]
     and .table.sc_cm == $a[0].table.sc_cm' d.json
 }

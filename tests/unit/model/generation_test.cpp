@@ -112,7 +112,7 @@ TEST(Generator, WritesItsLabelStrengthsAsTheOneHotsOfTheCondition) {
   const FlowConfig& c = f.config;
   const ad::Matrix z = random_matrix(1, c.pose_size, 7, 0.5f);
   const Eigen::MatrixXf d = random_matrix(1, c.displacement_size, 8, 0.05f);
-  const LabelStrength strength{2.0f, 0.5f};
+  const LabelStrength strength{2.0f, {0.5f, 3.0f}};  // content 0 at 0.5, content 1 at 3
   Generator generator(f.flow, f.normalisation, 1, strength);
   const Eigen::MatrixXf pose = generator.next(z, {d, {1}, {0}});
   // The first frame by hand: the mean pose standing still before it, the labels' one-hots
@@ -131,12 +131,30 @@ TEST(Generator, WritesItsLabelStrengthsAsTheOneHotsOfTheCondition) {
   EXPECT_GT((as_trained.next(z, {d, {1}, {0}}) - pose).cwiseAbs().maxCoeff(), 1e-3f);
 }
 
+TEST(Generator, TakesAFramesContentStrengthsInsteadOfItsOwn) {
+  Fixture f;
+  const ad::Matrix z = random_matrix(2, f.config.pose_size, 7, 0.5f);
+  const Eigen::MatrixXf d = random_matrix(2, f.config.displacement_size, 8, 0.05f);
+  Generator own(f.flow, f.normalisation, 2, {1.0f, {3.0f, 0.5f}});
+  Generator told(f.flow, f.normalisation, 2);
+  const Eigen::MatrixXf expected = own.next(z, {d, {1, 2}, {0, 1}});
+  EXPECT_LT((told.next(z, {d, {1, 2}, {0, 1}, {3.0f, 0.5f}}) - expected).cwiseAbs().maxCoeff(), 1e-5f);
+  EXPECT_THROW(told.next(z, {d, {1, 2}, {0, 1}, {3.0f}}), InputError);
+  EXPECT_THROW(told.next(z, {d, {1, 2}, {0, 1}, {3.0f, 0.0f}}), InputError);
+}
+
 TEST(Generator, RejectsLabelStrengthsThatAreNotAbove0) {
   Fixture f;
-  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {0.0f, 1.0f}), InputError);
-  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {1.0f, -1.0f}), InputError);
-  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {NAN, 1.0f}), InputError);
-  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {1.0f, INFINITY}), InputError);
+  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {0.0f, {1.0f, 1.0f}}), InputError);
+  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {1.0f, {1.0f, -1.0f}}), InputError);
+  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {NAN, {1.0f, 1.0f}}), InputError);
+  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {1.0f, {INFINITY, 1.0f}}), InputError);
+}
+
+TEST(Generator, RejectsContentStrengthsThatAreNotOneAContent) {
+  Fixture f;
+  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {1.0f, {2.0f}}), InputError);
+  EXPECT_THROW(Generator(f.flow, f.normalisation, 1, {1.0f, {2.0f, 2.0f, 2.0f}}), InputError);
 }
 
 TEST(Generator, RejectsLabelsOutsideTheModelAndMismatchedRows) {

@@ -43,6 +43,26 @@ TEST(LabelIndices, MapsNamesAndListsTheModelsOnAnUnknownOne) {
   }
 }
 
+TEST(LabelStrengths, GiveEachOfTheModelsContentsItsValue) {
+  const std::vector<std::string> contents = {"jump", "run", "walk"};
+  const LabelStrength by_default = resolve(LabelStrengths{}, contents);
+  EXPECT_EQ(by_default.style, 1.5f);
+  EXPECT_EQ(by_default.contents, (std::vector<float>{1.0f, 2.0f, 1.0f}));
+  // The default's run is skipped by a model without runs; a run the user names is not.
+  EXPECT_EQ(resolve(LabelStrengths{}, {"jump", "walk"}).contents, (std::vector<float>{1.0f, 1.0f}));
+  LabelStrengths named{1.0f, 1.2f, {{"jump", 3.0f}}, true};
+  EXPECT_EQ(resolve(named, contents).contents, (std::vector<float>{3.0f, 1.2f, 1.2f}));
+  named.named = {{"dance", 2.0f}};
+  try {
+    resolve(named, contents);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(e.message().find("'dance', which the model does not have (its contents: jump, run, walk)"),
+              std::string::npos)
+        << e.message();
+  }
+}
+
 TEST(SampleMotions, FollowTheControlsRootWithOneMotionPerTake) {
   const LoadedModel model = tiny_model();
   const Motion control = synthetic_clip("old", "walk");
@@ -58,6 +78,34 @@ TEST(SampleMotions, FollowTheControlsRootWithOneMotionPerTake) {
     EXPECT_EQ(motion.style->names[size_t(motion.style->index[0])], "old");
   }
   EXPECT_GT((takes[0].positions - takes[1].positions).cwiseAbs().mean(), 1e-4f);
+}
+
+// A straight control of `style` and `content` at `speed` m/s, placed from its displacements.
+Motion straight_control(const std::string& style, const std::string& content, double speed) {
+  Motion control = synthetic_clip(style, content);
+  control.displacements.setZero();
+  control.displacements.col(1).setConstant(static_cast<float>(speed / control.fps));
+  control.root.resize(0, 3);
+  return control;
+}
+
+TEST(SampleMotions, FadeARunsStrengthToOneAtTheWalksSpeed) {
+  // The tiny model's old walk goes at 0.70 m/s, its old run at 1.72: a run is told its
+  // strength from 1.21 m/s on, 1 at 0.70 and below.
+  const LoadedModel model = tiny_model();
+  LoadedModel unfaded = tiny_model();  // no walking speed: the run's strength everywhere
+  unfaded.info.cadence.speed.col(1).setZero();
+  SampleOptions doubled, single;
+  single.label_strength.named = {{"run", 1.0f}};
+  ASSERT_EQ(doubled.label_strength.named, (std::vector<std::pair<std::string, float>>{{"run", 2.0f}}));
+  auto positions = [](const LoadedModel& m, const Motion& control, const SampleOptions& options) {
+    return sample_motions(m, control, options).front().positions;
+  };
+  const Motion slow = straight_control("old", "run", 0.6), fast = straight_control("old", "run", 1.5);
+  EXPECT_EQ(positions(model, slow, doubled), positions(model, slow, single));
+  EXPECT_GT((positions(unfaded, slow, doubled) - positions(model, slow, doubled)).cwiseAbs().maxCoeff(), 1e-3f);
+  EXPECT_EQ(positions(model, fast, doubled), positions(unfaded, fast, doubled));
+  EXPECT_GT((positions(model, fast, doubled) - positions(model, fast, single)).cwiseAbs().maxCoeff(), 1e-3f);
 }
 
 TEST(SampleMotions, LowPassTheModelsPosesWithoutFeedingThemBack) {
