@@ -110,13 +110,17 @@ int main(int argc, char** argv) {
       tool.log("the last moving segment, '" + plan::format({last->plan}) + "', goes on to the path's end (" +
                rounded(last->end) + " m, " + rounded(last->end_time - last->start_time) + " s)");
     }
-    // What each moving segment averages against its speed: bends, starts and stops slow it.
+    // What each moving segment averages against its speed: bends, starts and stops slow it;
+    // and how much of a run goes at a run's pace.
     for (const TimedSegment& s : timed.segments) {
       const double metres = s.end - s.start, seconds = s.end_time - s.start_time;
-      if (s.plan.gait != Gait::idle && seconds > 0)
-        tool.log("'" + plan::format({s.plan}) + "' (" + s.style + "): " + rounded(metres) + " m in " +
-                 rounded(seconds) + " s, " + rounded(metres / seconds) + " m/s on average, its speed " +
-                 rounded(s.speed) + " m/s");
+      if (s.plan.gait == Gait::idle || !(seconds > 0)) continue;
+      const double pace = run_pace_share(timed, s, dictionary);
+      tool.log("'" + plan::format({s.plan}) + "' (" + s.style + "): " + rounded(metres) + " m in " +
+               rounded(seconds) + " s, " + rounded(metres / seconds) + " m/s on average, its speed " +
+               rounded(s.speed) + " m/s" +
+               (std::isnan(pace) ? "" : ", at a run's pace " + std::to_string(int(std::lround(100 * pace))) +
+                                            "% of its time"));
     }
   });
 }

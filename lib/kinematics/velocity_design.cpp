@@ -428,6 +428,21 @@ VelocityDesign design_velocity(const Poses& path, const VelocityPlan& plan, cons
   return design;
 }
 
+double run_pace_share(const VelocityDesign& design, const TimedSegment& segment, const SpeedDictionary& dictionary) {
+  const GaitStatistics* walk = dictionary.find(segment.style, "walk");
+  const GaitStatistics* run = dictionary.find(segment.style, "run");
+  if (segment.plan.gait != Gait::run || !walk || !run) return NAN;
+  const double pace = walk->speed + kRunPaceShare * (run->speed - walk->speed);
+  int frames = 0, at_pace = 0;
+  for (int k = 0; k < design.num_frames(); ++k) {
+    const double t = k / design.fps;
+    if (t < segment.start_time || t >= segment.end_time) continue;
+    ++frames;
+    at_pace += design.displacements.row(k).head<2>().norm() * design.fps >= pace;
+  }
+  return frames > 0 ? static_cast<double>(at_pace) / frames : NAN;
+}
+
 Poses path_from_stream(const Motion& stream) {
   if (stream.root.rows() == 0)
     throw InputError("input has no root: a path stream holds root rows (x, z, yaw) (traj-draw-import writes them)");

@@ -129,6 +129,17 @@ void check_plan_styles(const VelocityPlan& plan, const SpeedDictionary& dictiona
 VelocityDesign design_velocity(const Poses& path, const VelocityPlan& plan, const SpeedDictionary& dictionary,
                                const VelocityOptions& options = {});
 
+// A run's pace: at least this share of the way from its style's walking speed to its
+// running speed. flow-sample tells a run its whole content strength there
+// (synthesis/synthesis.h); below it a generated run passes for a walk more often.
+inline constexpr double kRunPaceShare = 0.5;
+
+// The share of a run segment's frames at a run's pace (kRunPaceShare, between the
+// dictionary's typical speeds of its style's walk and run). Bends, starts and stops hold a
+// run on a small path below it. NAN for a segment that is not a run, or whose style has no
+// walk entry.
+double run_pace_share(const VelocityDesign& design, const TimedSegment& segment, const SpeedDictionary& dictionary);
+
 // The path of a path stream (traj-draw-import): its root rows. Throws InputError when the
 // stream has no root, has fps (it is already timed) or has another per-frame field.
 Poses path_from_stream(const Motion& stream);

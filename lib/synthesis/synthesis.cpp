@@ -12,6 +12,7 @@
 #include "kinematics/gait_clock.h"
 #include "kinematics/low_pass.h"
 #include "kinematics/skeleton21.h"
+#include "kinematics/velocity_design.h"
 #include "model/generation.h"
 
 namespace svr {
@@ -98,7 +99,7 @@ float content_strength_at(const LabelStrength& strength, const ModelInfo& info, 
   const double walking = info.cadence.speed(style, walk - info.content_names.begin()),
                own = info.cadence.speed(style, content);
   if (!(walking > 0.0) || !(own > walking)) return value;
-  const double full = walking + kStrengthFullShare * (own - walking);
+  const double full = walking + kRunPaceShare * (own - walking);
   return 1.0f + (value - 1.0f) * static_cast<float>(std::clamp((speed - walking) / (full - walking), 0.0, 1.0));
 }
 

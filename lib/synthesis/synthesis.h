@@ -29,12 +29,12 @@ std::vector<Eigen::Index> label_indices(const LabelTrack& track, const std::vect
 // (at 1 the model's runs fall back to walks; README, "The model").
 //
 // A content faster than the style's walk (a run; its and the walk's speeds are the model's
-// cadence, kinematics/gait_clock.h) is told its strength where the frame goes at least
-// kStrengthFullShare of the way from the walk's speed to its own, and less below, down to 1
-// at the walk's speed: a run slowed to a walk's pace (for a corner of a drawn path) is not
-// pushed further from the data than the walk would be. A model without a cadence, or
-// without a walk, tells every frame its content's strength.
-inline constexpr double kStrengthFullShare = 0.5;
+// cadence, kinematics/gait_clock.h) is told its strength where the frame goes at its pace,
+// at least kRunPaceShare of the way from the walk's speed to its own
+// (kinematics/velocity_design.h), and less below, down to 1 at the walk's speed: a run
+// slowed to a walk's pace (for a corner of a drawn path) is not pushed further from the
+// data than the walk would be. A model without a cadence, or without a walk, tells every
+// frame its content's strength.
 inline constexpr float kMaxLabelStrength = 5.0f;  // the largest strength the tools take
 struct LabelStrengths {
   float style = 1.5f;

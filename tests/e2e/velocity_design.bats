@@ -133,7 +133,7 @@ print("ok")' control.json "$E2E_DIR/../../examples/models/default.speeds.json"
   assert_output ok
 }
 
-@test "a log line gives each moving segment's length, duration and average speed beside its speed" {
+@test "a log line gives each moving segment's length, duration and average speed beside its speed, a run's pace" {
   need_jq
   run --separate-stderr vd "$CORNER" --style neutral --plan walk:3m,run -o control.json
   echo "$stderr" >&3
@@ -147,6 +147,21 @@ print("ok")' control.json "$E2E_DIR/../../examples/models/default.speeds.json"
   while read -r line; do
     [[ $stderr == *"$line"* ]] || fail "no '$line' in the log: $stderr"
   done <expected.txt
+  # The run's line says how much of it goes at a run's pace: its frames at least halfway from
+  # the neutral walk's typical speed to the run's. The walk's says nothing of it.
+  need_numpy
+  share=$(py '
+c, e = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))["entries"]
+speed = {x["content"]: x["speed"] for x in e if x["style"] == "neutral"}
+run = c["metadata"]["velocity-design"]["segments"][1]
+d = np.array(c["displacements"])
+t, v = np.arange(len(d)) / 30, np.hypot(d[:, 0], d[:, 1]) * 30
+inside = (t >= run["start_time"]) & (t < run["end_time"])
+print(int(100 * (v[inside] >= (speed["walk"] + speed["run"]) / 2).mean() + 0.5))' control.json \
+    "$E2E_DIR/../../examples/models/default.speeds.json")
+  [[ $stderr == *"'run:rest' (neutral): "*" m/s, at a run's pace $share% of its time"* ]] ||
+    fail "no run's pace of $share%: $stderr"
+  [[ $(grep "'walk:3m'" <<<"$stderr") != *pace* ]] || fail "the walk's line speaks of a run's pace: $stderr"
 }
 
 @test "--build-dictionary measures the Xia training split as the committed default" {

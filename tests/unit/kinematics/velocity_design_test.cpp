@@ -261,6 +261,20 @@ TEST(VelocityDesign, BendsLimitTheSpeedByTheLateralAcceleration) {
   EXPECT_NEAR(*std::max_element(walk.begin(), walk.end()), 1.0, 1e-9);
 }
 
+TEST(VelocityDesign, RunPaceShareCountsTheRunsFramesHalfwayFromItsWalkToItsRunOrFaster) {
+  // The neutral walk goes at 1 m/s, the run at 2: a run's pace is 1.5 m/s. Along 30 m from
+  // rest to rest at 1 m/s^2 the run takes 2 s to speed up, 13 s at 2 m/s and 2 s to stop,
+  // 1.5 s of each end under its pace: 14 s of 17 at it. On a circle of 1 m radius never
+  // (the lateral acceleration holds it at 1.22 m/s).
+  const SpeedDictionary speeds = dictionary();
+  const VelocityDesign straight_run = design_velocity(straight(30.0), {segment(Gait::run)}, speeds);
+  EXPECT_NEAR(run_pace_share(straight_run, straight_run.segments[0], speeds), 14.0 / 17.0, 0.01);
+  const VelocityDesign round = design_velocity(circle(1.0, 2.0), {segment(Gait::run)}, speeds);
+  EXPECT_EQ(run_pace_share(round, round.segments[0], speeds), 0.0);
+  const VelocityDesign walk = design_velocity(straight(10.0), {segment(Gait::walk)}, speeds);
+  EXPECT_TRUE(std::isnan(run_pace_share(walk, walk.segments[0], speeds)));
+}
+
 TEST(VelocityDesign, StyleChangesAlongThePath) {
   const VelocityPlan plan = {segment(Gait::walk, kDistance, 5.0, "old"),
                              segment(Gait::walk, PlanSegment::Extent::rest, 0.0, "proud")};
