@@ -429,8 +429,8 @@ VelocityDesign design_velocity(const Poses& path, const VelocityPlan& plan, cons
 }
 
 double run_pace_share(const VelocityDesign& design, const TimedSegment& segment, const SpeedDictionary& dictionary) {
-  const GaitStatistics* walk = dictionary.find(segment.style, "walk");
-  const GaitStatistics* run = dictionary.find(segment.style, "run");
+  const GaitStatistics* walk = dictionary.find(segment.style, std::string(gait_content(Gait::walk)));
+  const GaitStatistics* run = dictionary.find(segment.style, std::string(gait_content(Gait::run)));
   if (segment.plan.gait != Gait::run || !walk || !run) return NAN;
   const double pace = walk->speed + kRunPaceShare * (run->speed - walk->speed);
   int frames = 0, at_pace = 0;

@@ -94,7 +94,7 @@ double start_phase(const ModelInfo& info, Eigen::Index style, Eigen::Index conte
 float content_strength_at(const LabelStrength& strength, const ModelInfo& info, Eigen::Index style,
                           Eigen::Index content, double speed) {
   const float value = strength.content(content);
-  const auto walk = std::find(info.content_names.begin(), info.content_names.end(), "walk");
+  const auto walk = std::find(info.content_names.begin(), info.content_names.end(), gait_content(Gait::walk));
   if (walk == info.content_names.end() || info.cadence.speed.rows() <= style) return value;
   const double walking = info.cadence.speed(style, walk - info.content_names.begin()),
                own = info.cadence.speed(style, content);

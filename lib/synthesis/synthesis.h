@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "formats/model_file.h"
+#include "kinematics/velocity_design.h"
 #include "model/generation.h"
 
 namespace svr {
@@ -38,8 +39,9 @@ std::vector<Eigen::Index> label_indices(const LabelTrack& track, const std::vect
 inline constexpr float kMaxLabelStrength = 5.0f;  // the largest strength the tools take
 struct LabelStrengths {
   float style = 1.5f;
-  float content = 1.0f;                                              // every content not named
-  std::vector<std::pair<std::string, float>> named = {{"run", 2.0f}};  // contents of their own
+  float content = 1.0f;  // every content not named
+  // Contents told at a strength of their own: the runs at 2.
+  std::vector<std::pair<std::string, float>> named = {{std::string(gait_content(Gait::run)), 2.0f}};
   // A named content the model does not have is an error (the user named it), else skipped
   // (the default's run, for a model without runs).
   bool names_required = false;
