@@ -119,6 +119,7 @@ add_library(svr_draco STATIC formats/gltf_draco.cpp)
 target_link_libraries(svr_draco PUBLIC svr_formats TinyGLTF::TinyGLTF draco::draco)
 
 add_library(svr_synthesis STATIC
+  lib/synthesis/label_strengths.cpp
   lib/synthesis/synthesis.cpp)
 target_link_libraries(svr_synthesis PUBLIC svr_formats)
 

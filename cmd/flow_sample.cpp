@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
           {"seed", sample.seed},
           {"temperature", sample.temperature},
           {"style_strength", sample.label_strength.style},
-          {"content_strength", cli::content_strengths_json(sample.label_strength, model.info.content_names)},
+          {"content_strength", content_strengths_json(sample.label_strength, model.info.content_names)},
           {"latent_correlation", sample.latent_correlation ? nlohmann::ordered_json(*sample.latent_correlation)
                                                            : nlohmann::ordered_json("model")},
           {"smoothing_hz", sample.smoothing_hz},

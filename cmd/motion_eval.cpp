@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
           {"speeds", speeds_path},
           {"options", {{"seed", benchmark.seed}, {"temperature", benchmark.temperature},
                        {"style_strength", benchmark.label_strength.style},
-                       {"content_strength", cli::content_strengths_json(benchmark.label_strength, model.info.content_names)},
+                       {"content_strength", content_strengths_json(benchmark.label_strength, model.info.content_names)},
                        {"latent_correlation", benchmark.latent_correlation
                                                   ? nlohmann::ordered_json(*benchmark.latent_correlation)
                                                   : nlohmann::ordered_json("model")},

@@ -45,6 +45,7 @@ set(SVR_UNIT_TESTS
   unit/formats/plan_test.cpp
   unit/formats/path_input_test.cpp
   unit/formats/gltf_test.cpp
+  unit/synthesis/label_strengths_test.cpp
   unit/synthesis/synthesis_test.cpp
   unit/model/classifier_test.cpp
   unit/formats/classifier_file_test.cpp

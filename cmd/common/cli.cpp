@@ -1,13 +1,10 @@
 #include "cmd/common/cli.h"
 
-#include <algorithm>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <new>
-#include <optional>
-#include <utility>
 
 #include "cmd/common/output.h"
 #include "core/error.h"
@@ -30,47 +27,6 @@ CLI::Validator bounded(double lower, bool lower_open, double upper) {
         return {};
       },
       form);
-}
-
-// --content-strength's value: items C or NAME=C, comma-separated, at most one C and each NAME
-// once. The problem with `text`, or empty; into `strengths` when it has none and one is given.
-std::string parse_content_strengths(const std::string& text, LabelStrengths* strengths) {
-  const std::string problem = "'" + text + "' is not C, NAME=C or both, comma-separated (e.g. 1.2,run=2), each C "
-                              "above 0 and at most " + shortest(kMaxLabelStrength);
-  std::optional<float> rest;
-  std::vector<std::pair<std::string, float>> named;
-  size_t begin = 0;
-  while (begin <= text.size()) {
-    const size_t end = std::min(text.find(',', begin), text.size());
-    const std::string item = text.substr(begin, end - begin);
-    begin = end + 1;
-    const size_t eq = item.find('=');
-    const std::string name = eq == std::string::npos ? std::string() : item.substr(0, eq);
-    double value = 0.0;
-    if (!CLI::detail::lexical_cast(eq == std::string::npos ? item : item.substr(eq + 1), value) || !(value > 0.0) ||
-        !(value <= kMaxLabelStrength))
-      return problem;
-    if (eq == std::string::npos) {
-      if (rest) return problem;
-      rest = static_cast<float>(value);
-    } else {
-      if (name.empty() || std::any_of(named.begin(), named.end(), [&](const auto& n) { return n.first == name; }))
-        return problem;
-      named.emplace_back(name, static_cast<float>(value));
-    }
-  }
-  if (strengths) {
-    strengths->content = rest.value_or(1.0f);
-    strengths->named = std::move(named);
-    strengths->names_required = true;
-  }
-  return {};
-}
-
-std::string content_strengths_text(const LabelStrengths& strengths) {
-  std::string text = strengths.content == 1.0f && !strengths.named.empty() ? "" : shortest(strengths.content);
-  for (const auto& [name, value] : strengths.named) text += (text.empty() ? "" : ",") + name + "=" + shortest(value);
-  return text;
 }
 
 }  // namespace
@@ -129,14 +85,6 @@ void add_label_strength_options(CLI::App& app, LabelStrengths& strength, const s
       ->type_name("C|NAME=C,...")
       ->default_str(content_strengths_text(LabelStrengths{}))
       ->check(CLI::Validator([](std::string& text) { return parse_content_strengths(text, nullptr); }, ""));
-}
-
-nlohmann::ordered_json content_strengths_json(const LabelStrengths& strengths,
-                                              const std::vector<std::string>& content_names) {
-  const LabelStrength resolved = resolve(strengths, content_names);
-  nlohmann::ordered_json out = nlohmann::ordered_json::object();
-  for (size_t k = 0; k < content_names.size(); ++k) out[content_names[k]] = resolved.content(Eigen::Index(k));
-  return out;
 }
 
 void add_smoothing_option(CLI::App& app, double& cutoff_hz, const std::string& prefix) {

@@ -25,7 +25,7 @@
 #include "kinematics/contacts.h"
 #include "formats/motion_stream.h"
 #include "kinematics/speed_dictionary.h"
-#include "synthesis/synthesis.h"
+#include "synthesis/label_strengths.h"
 
 namespace svr::cli {
 
@@ -84,12 +84,8 @@ CLI::Validator number_in(double lower, double upper);  // lower <= value <= uppe
 void add_latent_correlation_option(CLI::App& app, std::optional<float>& correlation, const std::string& prefix = {});
 
 // --style-strength and --content-strength: how strongly generation is told its labels
-// (synthesis/synthesis.h, LabelStrengths); the content's as C, NAME=C or both.
+// (synthesis/label_strengths.h, LabelStrengths); the content's as C, NAME=C or both.
 void add_label_strength_options(CLI::App& app, LabelStrengths& strength, const std::string& prefix = {});
-// Each of the model's contents with the strength generation tells it, as metadata records it.
-nlohmann::ordered_json content_strengths_json(const LabelStrengths& strengths,
-                                              const std::vector<std::string>& content_names);
-
 // --smooth: the cutoff of the low-pass filter on generated poses (synthesis/synthesis.h).
 void add_smoothing_option(CLI::App& app, double& cutoff_hz, const std::string& prefix = {});
 

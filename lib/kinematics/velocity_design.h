@@ -131,7 +131,7 @@ VelocityDesign design_velocity(const Poses& path, const VelocityPlan& plan, cons
 
 // A run's pace: at least this share of the way from its style's walking speed to its
 // running speed. flow-sample tells a run its whole content strength there
-// (synthesis/synthesis.h); below it a generated run passes for a walk more often.
+// (synthesis/label_strengths.h); below it a generated run passes for a walk more often.
 inline constexpr double kRunPaceShare = 0.5;
 
 // The share of a run segment's frames at a run's pace (kRunPaceShare, between the

@@ -24,7 +24,7 @@ struct FrameControl {
 // content one-hots of the flow's condition, where training always writes 1. Above 1 the
 // condition goes on past the label's, along the line from no label (zeros) through it, as
 // classifier-free guidance extrapolates; 1 is the model as trained. Encoding (encode_clip)
-// always writes 1. Set by name: synthesis/synthesis.h, LabelStrengths.
+// always writes 1. Set by name: synthesis/label_strengths.h, LabelStrengths.
 struct LabelStrength {
   float style = 1.0f;
   std::vector<float> contents;  // by the model's content index; empty: 1 for every content

@@ -89,15 +89,13 @@ double start_phase(const ModelInfo& info, Eigen::Index style, Eigen::Index conte
 }
 
 // The value of a frame's content one-hot (LabelStrengths): its strength, faded toward 1
-// where a content faster than the style's walk (by the model's cadence) goes slower than
-// halfway from the walk's speed to its own.
-float content_strength_at(const LabelStrength& strength, const ModelInfo& info, Eigen::Index style,
-                          Eigen::Index content, double speed) {
+// where a content faster than the style's walk (content `walk` of the model, -1 for none;
+// by the model's cadence) goes slower than its pace.
+float content_strength_at(const LabelStrength& strength, const ModelInfo& info, Eigen::Index walk,
+                          Eigen::Index style, Eigen::Index content, double speed) {
   const float value = strength.content(content);
-  const auto walk = std::find(info.content_names.begin(), info.content_names.end(), gait_content(Gait::walk));
-  if (walk == info.content_names.end() || info.cadence.speed.rows() <= style) return value;
-  const double walking = info.cadence.speed(style, walk - info.content_names.begin()),
-               own = info.cadence.speed(style, content);
+  if (walk < 0 || info.cadence.speed.rows() <= style) return value;
+  const double walking = info.cadence.speed(style, walk), own = info.cadence.speed(style, content);
   if (!(walking > 0.0) || !(own > walking)) return value;
   const double full = walking + kRunPaceShare * (own - walking);
   return 1.0f + (value - 1.0f) * static_cast<float>(std::clamp((speed - walking) / (full - walking), 0.0, 1.0));
@@ -131,19 +129,6 @@ std::vector<Eigen::Index> label_indices(const LabelTrack& track, const std::vect
   return out;
 }
 
-LabelStrength resolve(const LabelStrengths& strengths, const std::vector<std::string>& content_names) {
-  LabelStrength out{strengths.style, std::vector<float>(content_names.size(), strengths.content)};
-  for (const auto& [name, value] : strengths.named) {
-    const auto it = std::find(content_names.begin(), content_names.end(), name);
-    if (it != content_names.end())
-      out.contents[size_t(it - content_names.begin())] = value;
-    else if (strengths.names_required)
-      throw InputError("the content strength names '" + name + "', which the model does not have (its contents: " +
-                       join(content_names) + ")");
-  }
-  return out;
-}
-
 std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& control, const SampleOptions& options) {
   const Flow& flow = *model.flow;
   const FlowConfig& config = flow.config();
@@ -168,6 +153,10 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
     latents.emplace_back(flow.latent(), process, std::mt19937_64(seq));
   }
   const LabelStrength strength = resolve(options.label_strength, model.info.content_names);
+  const auto walk_name = std::find(model.info.content_names.begin(), model.info.content_names.end(),
+                                   gait_content(Gait::walk));
+  const Eigen::Index walk =
+      walk_name == model.info.content_names.end() ? -1 : walk_name - model.info.content_names.begin();
   Generator generator(flow, model.info.normalisation, takes, strength);
   start_from_model(generator, model.info, takes, styles[0], contents[0]);
   // The warm-up frames repeat the control of frame 1 (or 0), then the control's own frames.
@@ -194,7 +183,7 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
     frame.styles.assign(size_t(takes), styles[size_t(t)]);
     frame.contents.assign(size_t(takes), contents[size_t(t)]);
     frame.content_strengths.assign(
-        size_t(takes), content_strength_at(strength, model.info, styles[size_t(t)], contents[size_t(t)],
+        size_t(takes), content_strength_at(strength, model.info, walk, styles[size_t(t)], contents[size_t(t)],
                                            displacements.row(i).head<2>().norm() * control.fps));
     for (int k = 0; k < takes; ++k)
       z.row(k) = latents[size_t(k)].next(styles[size_t(t)], options.temperature);

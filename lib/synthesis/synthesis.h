@@ -9,12 +9,11 @@
 #include <functional>
 #include <optional>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "formats/model_file.h"
-#include "kinematics/velocity_design.h"
 #include "model/generation.h"
+#include "synthesis/label_strengths.h"
 
 namespace svr {
 
@@ -22,34 +21,6 @@ namespace svr {
 // listing the model's. A non-empty `override_name` labels every frame with it.
 std::vector<Eigen::Index> label_indices(const LabelTrack& track, const std::vector<std::string>& model_names,
                                         const std::string& kind, const std::string& override_name = {});
-
-// How strongly generation is told its labels (model/generation.h, LabelStrength), as the
-// tools take it: the style's value, and the content's, for every content or by name. The
-// default tells the style at 1.5 and the runs at 2, every other content at 1: along the Xia
-// test controls the styles are recognised more often than at 1, and the runs stay runs
-// (at 1 the model's runs fall back to walks; README, "The model").
-//
-// A content faster than the style's walk (a run; its and the walk's speeds are the model's
-// cadence, kinematics/gait_clock.h) is told its strength where the frame goes at its pace,
-// at least kRunPaceShare of the way from the walk's speed to its own
-// (kinematics/velocity_design.h), and less below, down to 1 at the walk's speed: a run
-// slowed to a walk's pace (for a corner of a drawn path) is not pushed further from the
-// data than the walk would be. A model without a cadence, or without a walk, tells every
-// frame its content's strength.
-inline constexpr float kMaxLabelStrength = 5.0f;  // the largest strength the tools take
-struct LabelStrengths {
-  float style = 1.5f;
-  float content = 1.0f;  // every content not named
-  // Contents told at a strength of their own: the runs at 2.
-  std::vector<std::pair<std::string, float>> named = {{std::string(gait_content(Gait::run)), 2.0f}};
-  // A named content the model does not have is an error (the user named it), else skipped
-  // (the default's run, for a model without runs).
-  bool names_required = false;
-};
-
-// The strengths of a model whose contents are `content_names`. Throws InputError for a
-// required name the model lacks, listing the model's contents.
-LabelStrength resolve(const LabelStrengths& strengths, const std::vector<std::string>& content_names);
 
 // The default cutoff of the low-pass filter on generated poses (flow-sample's --smooth,
 // kinematics/low_pass.h): 8 Hz. The sampling noise of the flow shakes the motion at 8 to

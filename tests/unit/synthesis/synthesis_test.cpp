@@ -43,26 +43,6 @@ TEST(LabelIndices, MapsNamesAndListsTheModelsOnAnUnknownOne) {
   }
 }
 
-TEST(LabelStrengths, GiveEachOfTheModelsContentsItsValue) {
-  const std::vector<std::string> contents = {"jump", "run", "walk"};
-  const LabelStrength by_default = resolve(LabelStrengths{}, contents);
-  EXPECT_EQ(by_default.style, 1.5f);
-  EXPECT_EQ(by_default.contents, (std::vector<float>{1.0f, 2.0f, 1.0f}));
-  // The default's run is skipped by a model without runs; a run the user names is not.
-  EXPECT_EQ(resolve(LabelStrengths{}, {"jump", "walk"}).contents, (std::vector<float>{1.0f, 1.0f}));
-  LabelStrengths named{1.0f, 1.2f, {{"jump", 3.0f}}, true};
-  EXPECT_EQ(resolve(named, contents).contents, (std::vector<float>{3.0f, 1.2f, 1.2f}));
-  named.named = {{"dance", 2.0f}};
-  try {
-    resolve(named, contents);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_NE(e.message().find("'dance', which the model does not have (its contents: jump, run, walk)"),
-              std::string::npos)
-        << e.message();
-  }
-}
-
 TEST(SampleMotions, FollowTheControlsRootWithOneMotionPerTake) {
   const LoadedModel model = tiny_model();
   const Motion control = synthetic_clip("old", "walk");
