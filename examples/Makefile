@@ -40,9 +40,9 @@ endif
 # two cores). Checkpoints go to $(OUT); an interrupted run continues with RESUME=1.
 # REST_START, the share of windows rolled out from a standstill (flow-train(1),
 # --rest-start); REST_START=0 BONE_LENGTH=0 trains the recipe of the earlier default model
-# (the README, "Why the model is trained from standstills"). BONE_LENGTH, the weight of the
+# (models/README.md, "Why the model is trained from standstills"). BONE_LENGTH, the weight of the
 # bone length loss (--bone-length-weight); BONE_LENGTH=0 trains the recipe of the default
-# model before it had one (the README, "Why the default model has a bone length loss").
+# model before it had one (models/README.md, "Why a bone length loss").
 TRAIN_STEPS ?= 12000
 REST_START ?= 0.3
 BONE_LENGTH ?= 20
@@ -56,9 +56,9 @@ default-model: | $(OUT)
 # A model on longer training clips: the earlier default recipe (without --rest-start) on
 # windows of 64 frames, 16 a step (as many modelled frames a step), with each style's
 # training walks and runs also stitched into longer clips (bvh-import(1), --stitch).
-# Measured against the earlier default model in the README ("Longer training clips"); not
+# Measured against the earlier default model in models/README.md ("Longer training clips"); not
 # committed. 26 minutes alone on two cores.
-# STITCHED_OPTIONS, more options of flow-train (the README's --continuity-weight 600).
+# STITCHED_OPTIONS, more options of flow-train (models/README.md tries --continuity-weight 600).
 STITCHED_OPTIONS ?=
 stitched-model: | $(OUT)
 	$(BIN)/bvh-import -q --dataset $(XIA) --stitch run,walk --window 64 -o $(OUT)/xia-dataset-stitched.npz
@@ -148,7 +148,7 @@ GNUPLOT ?= gnuplot
 # FlowSMM is measured without them as well. Empty: not.
 LEAVE_OUT ?= old_16_000.bvh,strutting_01_000.bvh
 # Generation as the paper's: the labels at the strength every model was trained with, 1
-# (flow-sample's default tells the style at 1.5 and runs at 2; the README measures both).
+# (flow-sample's default tells the style at 1.5 and runs at 2; models/README.md measures both).
 PAPER_GENERATION ?= --style-strength 1 --content-strength 1
 ABLATION_NAMES := gaussian-mixture single-actnorm gaussian global-attention
 FOUND := $(foreach a,$(ABLATION_NAMES),$(if $(wildcard $(ABLATIONS)/$(a).npz),$(a)))

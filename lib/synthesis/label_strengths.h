@@ -17,7 +17,7 @@ namespace svr {
 // tools take it: the style's value, and the content's, for every content or by name. The
 // default tells the style at 1.5 and the runs at 2, every other content at 1: along the Xia
 // test controls the styles are recognised more often than at 1, and the runs stay runs
-// (at 1 the model's runs fall back to walks; README, "The model").
+// (at 1 the model's runs fall back to walks; examples/models/README.md).
 //
 // A content faster than the style's walk (a run; its and the walk's speeds are the model's
 // cadence, kinematics/gait_clock.h) is told its strength where the frame goes at its pace,

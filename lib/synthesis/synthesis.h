@@ -24,7 +24,7 @@ std::vector<Eigen::Index> label_indices(const LabelTrack& track, const std::vect
 
 // The default cutoff of the low-pass filter on generated poses (flow-sample's --smooth,
 // kinematics/low_pass.h): 8 Hz. The sampling noise of the flow shakes the motion at 8 to
-// 15 Hz, where real walks and runs have little (README).
+// 15 Hz, where real walks and runs have little (examples/models/README.md).
 inline constexpr double kDefaultSmoothingHz = 8.0;
 
 struct SampleOptions {
