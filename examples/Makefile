@@ -1,7 +1,9 @@
-# The demo pipeline, as far as the toolkit goes in this release: motion capture imported;
-# the drawn paths of paths/ (SVG, CSV, JSON, VR controller log) turned into stylized
-# motion by the default model; a clip restyled with the style of another. Run from the
-# repository root with `make -C examples demo` after building (sh .ci/setup demo does both).
+# The demo pipeline: motion capture imported; the drawn paths of paths/ (SVG, CSV, JSON,
+# VR controller log) turned into stylized motion by the default model; a clip restyled with
+# the style of another; each generated and restyled motion (OUT/NAME.json or .npz) then put
+# on the built-in avatar with its feet fixed, as an animated character in OUT/NAME.glb. Run
+# from the repository root with `make -C examples demo` after building (sh .ci/setup demo
+# does both).
 #
 #   DATA  the shared mocap folder (default ../shared/data beside the repository); when it
 #         is absent the demo uses synthetic clips made by the toolkit's own generator.
@@ -10,6 +12,10 @@ DATA ?= ../../shared/data
 OUT  ?= out
 
 XIA := $(DATA)/mocap_xia
+
+# The demo's generated and restyled motions, each made a GLB file of the same name.
+DEMO_MOTIONS := proud_figure_eight.json old_walk_run-1.npz old_walk_run-2.npz depressed_square.json \
+  angry_controller.json proud_walk_as_old.json
 
 .PHONY: demo default-model stitched-model remeasure speeds ablations ablations-more drawn-paths classifiers paper-table clean
 demo: | $(OUT)
@@ -33,7 +39,11 @@ endif
 	$(BIN)/traj-draw-import paths/controller.vrlog | $(BIN)/velocity-design --style angry --gait run \
 	  | $(BIN)/flow-sample --seed 4 -o $(OUT)/angry_controller.json
 	$(BIN)/flow-transfer $(OUT)/proud_walk.json --style-clip $(OUT)/old_run.npz -o $(OUT)/proud_walk_as_old.json
-	@echo "demo: wrote the imported clips, the dataset and the generated motions in $(OUT)/" >&2
+	for motion in $(DEMO_MOTIONS); do \
+	  $(BIN)/retarget -q $(OUT)/$$motion | $(BIN)/footfix -q | $(BIN)/export-gltf -q -o $(OUT)/$${motion%.*}.glb \
+	    || exit 1; \
+	done
+	@echo "demo: wrote the imported clips, the dataset, the generated and restyled motions and their GLB files in $(OUT)/" >&2
 
 # The default model committed in models/, from the official Xia training split: the
 # command that made models/default.npz and models/default.log.jsonl (30 minutes alone on

@@ -88,6 +88,39 @@ assert m["positions"][:, :, 1].min() > -0.1, "below the floor"' path.json contro
     <<<"$output" || fail "footfix: $output"
 }
 
+# make -C examples demo, the job of the README's first set-up command: on the Xia clips (or,
+# without them, on synthetic clips) every drawn path and the restyled clip end as an
+# animated character in a GLB file, its one animation as long as its motion; the Khronos
+# validator passes them all when the glTF clients are installed.
+@test "make demo: every example path and the restyled clip end as a GLB character as long as its motion" {
+  command -v make >/dev/null || skip "make not found"
+  run -0 make -s -C "$E2E_DIR/../../examples" demo BIN="$SVR_BIN" OUT="$T/out" DATA="$SVR_SHARED_DATA"
+  local motions=(proud_figure_eight.json old_walk_run-1.npz old_walk_run-2.npz depressed_square.json
+    angry_controller.json proud_walk_as_old.json)
+  for motion in "${motions[@]}"; do
+    py '
+import struct
+motion, glb = sys.argv[1], sys.argv[2]
+frames = len(np.load(motion)["positions"]) if motion.endswith(".npz") else len(json.load(open(motion))["positions"])
+data = open(glb, "rb").read()
+magic, version, length = struct.unpack_from("<4sII", data)
+assert magic == b"glTF" and version == 2 and length == len(data), (magic, version, length, len(data))
+chunk, kind = struct.unpack_from("<I4s", data, 12)
+gltf = json.loads(data[20:20 + chunk])
+animations = gltf["animations"]
+assert len(animations) == 1 and len(gltf["skins"]) == 1, (len(animations), len(gltf["skins"]))
+times = gltf["accessors"][animations[0]["samplers"][0]["input"]]
+duration = (frames - 1) / 30
+assert times["count"] == frames and abs(times["max"][0] - duration) < 1e-3, (times, frames)' \
+      "out/$motion" "out/${motion%.*}.glb" || fail "out/${motion%.*}.glb is not a character of $motion's length"
+  done
+  if command -v node >/dev/null && [[ -d $CLIENTS_DIR/node_modules ]]; then
+    run -0 gltf_validate out/*.glb
+  else
+    echo "# glTF clients not installed: the demo's GLB files were not validated" >&3
+  fi
+}
+
 # make -C examples drawn-paths (the README's figures along drawn paths): every example path
 # in every style, walked and run, two seeds; the walks are recognised as walks.
 @test "make drawn-paths: every example path in every style, walked and run, with motion-eval's reports" {
