@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
   dataset_option(app.add_flag("--no-mirror", no_mirror, "No mirrored copies of training clips"));
   dataset_option(app.add_flag("--no-reverse", no_reverse, "No time-reversed copies of training clips"));
   dataset_option(
-      app.add_option("--split-seed", dataset.seed, "Seed of the per-style split and of the stitching order"));
+      app.add_option("--split-seed", dataset.seed, "Seed of the per-style split and of the stitching order")
+          ->check(cli::seed_value()));
   dataset_option(app.add_option("--stitch", dataset.stitch_contents,
                                 "Also train on each style's clips of these contents joined into longer clips "
                                 "(comma-separated, e.g. run)")

@@ -1,9 +1,11 @@
 #include "cmd/common/cli.h"
 
+#include <charconv>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <new>
 
 #include "cmd/common/output.h"
@@ -30,6 +32,19 @@ CLI::Validator bounded(double lower, bool lower_open, double upper) {
 }
 
 }  // namespace
+
+CLI::Validator seed_value() {
+  static const std::string form = "a whole number from 0 to " + std::to_string(std::numeric_limits<std::uint64_t>::max());
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::uint64_t value = 0;
+        const char* end = text.data() + text.size();
+        const auto [stop, error] = std::from_chars(text.data(), end, value);
+        if (text.empty() || error != std::errc() || stop != end) return "'" + text + "' is not " + form;
+        return {};
+      },
+      form);
+}
 
 std::string find_default_file(const std::string& option, const DefaultFile& file) {
   if (!option.empty()) return option;
@@ -123,7 +138,7 @@ Tool::Tool(std::string name, const std::string& description, Takes takes)
                    "output's extension, else json")
         ->check(CLI::IsMember({"json", "npz", "npy"}));
   }
-  if (takes.seed) app.add_option("--seed", options.seed, "Seed of the random choices")->capture_default_str();
+  if (takes.seed) app.add_option("--seed", options.seed, "Seed of the random choices")->capture_default_str()->check(seed_value());
   if (takes.model)
     app.add_option("-m,--model", options.model,
                    "Model file; default $STYLEVR_MODEL, else the default model");

@@ -79,6 +79,7 @@ std::string find_classifiers(const std::string& option);
 // Option checks with messages that quote the value and say the accepted form.
 CLI::Validator positive_number(double upper);  // 0 < value <= upper
 CLI::Validator number_in(double lower, double upper);  // lower <= value <= upper
+CLI::Validator seed_value();  // a decimal whole number that fits 64 bits, not wrapped or clamped
 
 // --latent-correlation: an AR(1) of consecutive latents instead of the model's latent process.
 void add_latent_correlation_option(CLI::App& app, std::optional<float>& correlation, const std::string& prefix = {});

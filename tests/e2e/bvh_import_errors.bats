@@ -325,6 +325,11 @@ usage_fails() {
   usage_fails --dataset "$SYN" --format npy -o out.json -- "a dataset is written as NPZ only, not as npy"
 }
 
+@test "--split-seed -1 (wrapped by CLI11 alone) and one past 64 bits (clamped): exit 2" {
+  usage_fails --dataset "$SYN" --split-seed -1 -o out.json -- "--split-seed: '-1' is not a whole number"
+  usage_fails --dataset "$SYN" --split-seed 18446744073709551616 -o out.json -- "--split-seed:" "18446744073709551616"
+}
+
 @test "--metres-per-unit 0 and --test-fraction 0.95: exit 2" {
   usage_fails --metres-per-unit 0 "$BASE" -o out.json -- "--metres-per-unit:"
   usage_fails --dataset "$SYN" --test-fraction 0.95 -o out.json -- "--test-fraction:" "0.95"

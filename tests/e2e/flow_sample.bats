@@ -49,6 +49,18 @@ print("ok")' "$CONTROL" motion.npz
   ! cmp -s a.json d.json || fail "a.json and d.json are the same bytes"
 }
 
+# A seed is a decimal whole number that fits 64 bits: CLI11 alone would wrap -1 and clamp
+# one past the top to the largest seed.
+@test "the largest seed is taken as it is; a negative, a too large or a non-decimal seed is a usage error" {
+  run -0 sample "$CONTROL" --seed 18446744073709551615 -o top.json
+  grep -q '"seed":18446744073709551615,' top.json || fail "top.json does not record the seed as given"
+  for bad in -1 18446744073709551616 99999999999999999999999 0x10 1e3 ""; do
+    run --separate-stderr -2 sample "$CONTROL" --seed "$bad" -o bad.json
+    assert_usage_line "--seed: '$bad' is not a whole number from 0 to 18446744073709551615"
+    assert_no_output_file . bad.json
+  done
+}
+
 @test "--style-strength and --content-strength weigh the labels: the style at 1.5 and runs at 2 by default, recorded; bad values are errors" {
   "$SVR_BIN/bvh-import" -q "$SYN/old_13_000.bvh" -o run.json
   run -0 sample "$CONTROL" --seed 4 -o default.json
