@@ -51,9 +51,15 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(cli::number_in(0, 10));
   cli::add_contact_options(app, benchmark.quality.contacts);
   app.add_option("--classifier-steps", training.steps, "Classifier training: Adam steps")
-      ->capture_default_str()->check(CLI::Range(1, 1000000));
+      ->capture_default_str()->check(CLI::Range(1, 1000000))->needs("--train-classifiers");
+  std::string features = "all";
+  app.add_option("--classifier-features", features,
+                 "Classifier training: all (poses, their velocities, the root's rates) or pose (without the "
+                 "root's rates, which in generated motion are the control's)")
+      ->capture_default_str()->check(CLI::IsMember({"all", "pose"}))->needs("--train-classifiers");
 
   return tool.run(argc, argv, [&] {
+    training.root_rates = features == "all";
     if (benchmark_mode && train_mode) throw UsageError("--benchmark and --train-classifiers are two separate runs");
     if ((benchmark_mode || train_mode) && (!inputs.empty() || app.count("--input")))
       throw UsageError("--benchmark and --train-classifiers read --dataset, not motion streams");

@@ -245,9 +245,10 @@ _stylevr_motion_eval() {
     --contact-height) return 0 ;;
     --contact-hold-speed) return 0 ;;
     --classifier-steps) return 0 ;;
+    --classifier-features) _stylevr_compgen choice all\ pose '' "$cur"; return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --style-strength\ --content-strength\ --latent-correlation\ --smooth\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --contact-hold-speed\ --classifier-steps -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --style-strength\ --content-strength\ --latent-correlation\ --smooth\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --contact-hold-speed\ --classifier-steps\ --classifier-features -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"

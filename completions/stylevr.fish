@@ -162,6 +162,7 @@ complete -c motion-eval -l contact-speed -x -d 'Foot contact: highest speed of a
 complete -c motion-eval -l contact-height -x -d 'Foot contact: highest height of a planted foot joint above its standing height (its 5% height quantile), m'
 complete -c motion-eval -l contact-hold-speed -x -d 'Foot contact: once planted, a foot joint stays in contact while slower than this, m/s (0: no hold)'
 complete -c motion-eval -l classifier-steps -x -d 'Classifier training: Adam steps'
+complete -c motion-eval -l classifier-features -x -a 'all pose' -d 'Classifier training: all (poses, their velocities, the root\'s rates) or pose (without the root\'s rates, which in generated motion are the control\'s)'
 
 complete -c retarget -s h -l help -d 'Print this help message and exit'
 complete -c retarget -l version -d 'Display program version information and exit'

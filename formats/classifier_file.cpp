@@ -38,10 +38,11 @@ std::string encode(const std::vector<Classifier>& classifiers) {
   e.emplace_back("targets", npy::Array::from_strings(targets));
   for (const Classifier& c : classifiers) {
     const std::string p = c.target + "/";
-    const std::int32_t window = c.window, stride = c.stride;
+    const std::int32_t window = c.window, stride = c.stride, root_rates = c.root_rates;
     e.emplace_back(p + "labels", npy::Array::from_strings(c.label_names));
     e.emplace_back(p + "window", npy::Array::from_int32(&window, {}));
     e.emplace_back(p + "stride", npy::Array::from_int32(&stride, {}));
+    e.emplace_back(p + "root_rates", npy::Array::from_int32(&root_rates, {}));
     e.emplace_back(p + "feature_mean", row_array(c.feature_mean));
     e.emplace_back(p + "feature_std", row_array(c.feature_std));
     e.emplace_back(p + "hidden_weight", matrix_array(c.hidden_weight));
@@ -70,6 +71,12 @@ std::vector<Classifier> decode(std::string_view bytes, const std::string& where)
     c.label_names = npz::need(entries, p + "labels", kFile, where).to_strings(where + ": " + p + "labels");
     c.window = npz::one_int(entries, p + "window", kFile, where);
     c.stride = npz::one_int(entries, p + "stride", kFile, where);
+    if (npz::find(entries, p + "root_rates")) {
+      const int root_rates = npz::one_int(entries, p + "root_rates", kFile, where);
+      if (root_rates != 0 && root_rates != 1)
+        throw InputError("'" + p + "root_rates' is " + std::to_string(root_rates) + ", expected 0 or 1", where);
+      c.root_rates = root_rates == 1;
+    }
     const std::size_t features = kClassifierFeatures, labels = c.label_names.size();
     const npy::Array& hidden_weight = npz::need(entries, p + "hidden_weight", kFile, where);
     if (hidden_weight.shape.size() != 2 || hidden_weight.shape[0] != features || hidden_weight.shape[1] < 1)

@@ -5,6 +5,7 @@
 //   for each target T:
 //     T/labels (str, C): label names, in the index order of the outputs
 //     T/window, T/stride (int32): frames per window and between window starts, at 30 fps
+//     T/root_rates (int32, 1 when absent): 0 when the features leave the root's rates out
 //     T/feature_mean, T/feature_std (float32, F = 258): the feature standardisation
 //     T/hidden_weight (float32, F x H), T/hidden_bias (float32, 1 x H)
 //     T/output_weight (float32, H x C), T/output_bias (float32, 1 x C)

@@ -64,7 +64,8 @@ ad::Matrix log_softmax(const ad::Matrix& logits) {
 
 }  // namespace
 
-ad::Matrix window_features(const Poses& local, const Poses& displacements, double fps, int window, int stride) {
+ad::Matrix window_features(const Poses& local, const Poses& displacements, double fps, int window, int stride,
+                           bool root_rates) {
   const Eigen::Index frames = local.rows();
   if (frames < 3) throw InputError("a clip of " + std::to_string(frames) + " frames is too short to classify (3 or more)");
   if (local.cols() != kPose || displacements.rows() != frames || displacements.cols() != 3)
@@ -77,13 +78,13 @@ ad::Matrix window_features(const Poses& local, const Poses& displacements, doubl
   Poses velocities(frames, kPose);
   velocities.row(0).setZero();
   velocities.bottomRows(frames - 1) = local.bottomRows(frames - 1) - local.topRows(frames - 1);
-  ad::Matrix features(static_cast<Eigen::Index>(starts.size()), kClassifierFeatures);
+  ad::Matrix features = ad::Matrix::Zero(static_cast<Eigen::Index>(starts.size()), kClassifierFeatures);
   for (size_t w = 0; w < starts.size(); ++w) {
     float* row = features.row(static_cast<Eigen::Index>(w)).data();
     const Eigen::Index s = starts[w];
     pool(local, s, s + length, 1.0, row);
     pool(velocities, s + 1, s + length, fps, row + 2 * kPose);
-    pool(displacements, s + 1, s + length, fps, row + 4 * kPose);
+    if (root_rates) pool(displacements, s + 1, s + length, fps, row + 4 * kPose);
   }
   return features;
 }
@@ -121,7 +122,7 @@ ad::Matrix Classifier::log_probabilities(const ad::Matrix& features) const {
 }
 
 Eigen::RowVectorXf Classifier::clip_log_probabilities(const Poses& local, const Poses& displacements, double fps) const {
-  return log_probabilities(window_features(local, displacements, fps, window, stride)).colwise().mean();
+  return log_probabilities(window_features(local, displacements, fps, window, stride, root_rates)).colwise().mean();
 }
 
 int Classifier::classify(const Poses& local, const Poses& displacements, double fps) const {
@@ -161,7 +162,7 @@ Classifier train_classifier(const Dataset& dataset, const std::string& target, c
                       (options.mirrored && clip.augmentation == Augmentation::mirrored);
     if (clip.test || !used || is_validation(clip) || clip.num_frames < 3) continue;
     parts.push_back(window_features(rows_of(dataset.poses, clip), rows_of(dataset.displacements, clip), dataset.fps,
-                                    options.window, options.stride));
+                                    options.window, options.stride, options.root_rates));
     window_labels.insert(window_labels.end(), size_t(parts.back().rows()), label_of(clip, target));
     ++training_clips;
   }
@@ -177,6 +178,7 @@ Classifier train_classifier(const Dataset& dataset, const std::string& target, c
   classifier.label_names = names;
   classifier.window = options.window;
   classifier.stride = options.stride;
+  classifier.root_rates = options.root_rates;
   classifier.feature_mean = features.colwise().mean();
   const Eigen::RowVectorXf spread =
       ((features.rowwise() - classifier.feature_mean).array().square().colwise().mean()).sqrt();
@@ -245,7 +247,7 @@ Classifier train_classifier(const Dataset& dataset, const std::string& target, c
        {{"window", options.window}, {"stride", options.stride}, {"hidden", options.hidden}, {"steps", options.steps},
         {"batch_size", options.batch_size}, {"learning_rate", options.learning_rate},
         {"weight_decay", options.weight_decay}, {"validation_fraction", options.validation_fraction},
-        {"mirrored", options.mirrored}, {"seed", options.seed}}},
+        {"mirrored", options.mirrored}, {"root_rates", options.root_rates}, {"seed", options.seed}}},
       {"training_clips", training_clips},
       {"training_windows", window_labels.size()},
       {"labels_with_windows", present},

@@ -9,6 +9,10 @@
 // in rad/s), their mean and their standard deviation over the window (velocities and rates
 // over its n - 1 frame pairs). Pooling over time makes the features independent of the
 // phase of the step cycle; the model never sees a clip's absolute position or heading.
+// Without the root rates (root_rates false), their 6 features are 0: the classifier then
+// judges the body alone. In generated motion the root's rates are the control's, not the
+// model's (flow-sample follows the designed path), so such a classifier cannot take a
+// run for a run, or an old walk for an old one, by its speed alone.
 //
 // Model: the features standardised (training windows' mean and standard deviation), one
 // hidden layer of ReLU units, a softmax over the labels. A clip's label is the arg-max of its
@@ -33,13 +37,15 @@ inline constexpr int kClassifierFeatures = 2 * (63 + 63 + 3);
 // `window` frames (at least 3) gives one window of its own length. local: frames x 63,
 // displacements: frames x 3 (d_t, core/conventions.h). Throws InputError on fewer than 3
 // frames or mismatched rows.
-ad::Matrix window_features(const Poses& local, const Poses& displacements, double fps, int window, int stride);
+ad::Matrix window_features(const Poses& local, const Poses& displacements, double fps, int window, int stride,
+                           bool root_rates = true);
 
 struct Classifier {
   std::string target;  // the label it recognises: "style" or "content"
   std::vector<std::string> label_names;
   int window = 16;  // frames per window (kinematics frame rate, 30 fps)
   int stride = 4;
+  bool root_rates = true;  // the features hold the root's rates (above)
   Eigen::RowVectorXf feature_mean;  // 1 x kClassifierFeatures
   Eigen::RowVectorXf feature_std;
   ad::Matrix hidden_weight;  // features x hidden
@@ -71,6 +77,7 @@ struct ClassifierOptions {
   // report a validation accuracy; 0 trains on them all.
   double validation_fraction = 0.1;
   bool mirrored = true;  // train on the mirrored copies too (never on time-reversed ones)
+  bool root_rates = true;  // features with the root's rates (window_features)
   std::uint64_t seed = 1;
 };
 

@@ -94,6 +94,43 @@ print("ok")' again.npz
   assert_output ok
 }
 
+@test "--classifier-features pose: classifiers without the root's rates, so flagged in the file; speed alone does not change their verdict" {
+  need_numpy
+  run -0 "$SVR_BIN/motion-eval" -q --train-classifiers --dataset "$DATASET" --classifier-steps 300 \
+    --classifier-features pose -o pose.npz
+  run -0 py '
+c = np.load(sys.argv[1])
+for target in ("style", "content"):
+    assert int(c[target + "/root_rates"]) == 0, target
+    assert json.loads(str(c[target + "/training"]))["options"]["root_rates"] is False
+print("ok")' pose.npz
+  assert_output ok
+  # The same body carried along x at 2.4 m/s more: the same recognition and scores, where
+  # the classifiers of all the features take the old walk for a run.
+  py '
+m = json.load(open(sys.argv[1]))
+for t, frame in enumerate(m["positions"]):
+    for joint in frame: joint[0] += 0.08 * t
+for t, root in enumerate(m["root"]): root[0] += 0.08 * t
+del m["displacements"]
+json.dump(m, open("fast.json", "w"))' "$CLIP"
+  for classifiers in pose.npz "$CLASSIFIERS"; do
+    for file in "$CLIP" fast.json; do
+      "$SVR_BIN/motion-eval" -q --classifiers "$classifiers" "$file" | jq -c '.motions[0].recognition'
+    done >"verdicts.$(basename "$classifiers")"
+  done
+  [[ $(sort -u verdicts.pose.npz | wc -l) -eq 1 ]] || fail "the faster root changed the verdict: $(cat verdicts.pose.npz)"
+  [[ $(sort -u "verdicts.$(basename "$CLASSIFIERS")" | wc -l) -eq 2 ]] ||
+    fail "the classifiers of all the features did not see the speed: $(cat "verdicts.$(basename "$CLASSIFIERS")")"
+  run --separate-stderr "$SVR_BIN/motion-eval" "$CLIP" --classifier-features pose
+  assert_failure 2
+  assert_usage_line "--classifier-features requires --train-classifiers"
+  run --separate-stderr "$SVR_BIN/motion-eval" --train-classifiers --dataset "$DATASET" --classifier-features body -o x.npz
+  assert_failure 2
+  assert_usage_line "--classifier-features: body not in {all,pose}"
+  assert_no_output_file . x.npz
+}
+
 @test "--benchmark: the tiny model on the synthetic test clips, every measure, the same bytes twice" {
   need_jq
   run --separate-stderr evaluate --benchmark --dataset "$DATASET" -m "$TINY" -n 2 --long-frames 60 --json a.json

@@ -35,6 +35,21 @@ TEST(ClassifierFile, ReadsBackWhatItWrote) {
   EXPECT_EQ(classifier_file::find(back, "tempo"), nullptr);
 }
 
+// root_rates is kept; a file written before it had the entry holds classifiers of all the
+// features.
+TEST(ClassifierFile, KeepsWhetherTheFeaturesHoldTheRootRates) {
+  std::vector<Classifier> classifiers = trained();
+  classifiers[1].root_rates = false;
+  const std::string bytes = classifier_file::encode(classifiers);
+  const std::vector<Classifier> back = classifier_file::decode(bytes, "c.npz");
+  EXPECT_TRUE(back[0].root_rates);
+  EXPECT_FALSE(back[1].root_rates);
+  npz::Entries older;
+  for (const auto& entry : npz::decode(bytes, "c.npz"))
+    if (entry.first.find("root_rates") == std::string::npos) older.push_back(entry);
+  for (const Classifier& c : classifier_file::decode(npz::encode(older), "c.npz")) EXPECT_TRUE(c.root_rates);
+}
+
 std::string message_of(const std::string& bytes) {
   try {
     classifier_file::decode(bytes, "c.npz");
@@ -61,6 +76,11 @@ TEST(ClassifierFile, SaysWhichArrayIsMissingOrOfTheWrongShape) {
   npz::Entries other = entries;
   other[0].second = npy::Array::from_string("stylevr-model");
   EXPECT_EQ(message_of(npz::encode(other)), "not a classifier file (its format is not 'stylevr-classifiers') (c.npz)");
+  npz::Entries flag = entries;
+  const std::int32_t two = 2;
+  for (auto& [name, array] : flag)
+    if (name == "content/root_rates") array = npy::Array::from_int32(&two, {});
+  EXPECT_EQ(message_of(npz::encode(flag)), "'content/root_rates' is 2, expected 0 or 1 (c.npz)");
   EXPECT_THROW(classifier_file::decode(bytes.substr(0, bytes.size() / 2), "c.npz"), InputError);
 }
 

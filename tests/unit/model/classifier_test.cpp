@@ -35,6 +35,20 @@ TEST(WindowFeatures, PoolPosesVelocitiesAndRootRates) {
   EXPECT_THROW(window_features(local.topRows(2), displacements.topRows(2), fps, 16, 4), InputError);
 }
 
+TEST(WindowFeatures, WithoutRootRatesTheirSixFeaturesAreZeroAndTheRestTheSame) {
+  Poses local(12, 63), displacements(12, 3);
+  for (int t = 0; t < 12; ++t) {
+    for (int c = 0; c < 63; ++c) local(t, c) = std::sin(0.3 * t + c);
+    displacements.row(t) << 0.05, 0.01 * t, 0.02;
+  }
+  const ad::Matrix all = window_features(local, displacements, 30, 5, 2);
+  const ad::Matrix pose = window_features(local, displacements, 30, 5, 2, false);
+  ASSERT_EQ(pose.rows(), all.rows());
+  EXPECT_EQ(pose.leftCols(252), all.leftCols(252));
+  EXPECT_TRUE(pose.rightCols(6).isZero(0));
+  EXPECT_FALSE(all.rightCols(6).isZero(1e-3));
+}
+
 ClassifierOptions quick() {
   ClassifierOptions options;
   options.steps = 300;
@@ -57,6 +71,31 @@ TEST(TrainClassifier, RecognisesTheSyntheticStylesAndIsDeterministic) {
   const Classifier content = train_classifier(dataset, "content", quick());
   EXPECT_DOUBLE_EQ(clip_accuracy(content, dataset, true), 1.0);
   EXPECT_THROW(train_classifier(dataset, "tempo", quick()), UsageError);
+}
+
+// Without the root's rates a classifier judges the body alone: another path under the same
+// poses (a run's speed, a turn) does not change what it recognises, where it changes what a
+// classifier of all the features reads.
+TEST(TrainClassifier, WithoutRootRatesTheSpeedOfThePathDoesNotCount) {
+  const Dataset& dataset = test::synthetic_dataset();
+  ClassifierOptions options = quick();
+  options.root_rates = false;
+  const Classifier pose = train_classifier(dataset, "content", options);
+  const Classifier all = train_classifier(dataset, "content", quick());
+  EXPECT_FALSE(pose.root_rates);
+  EXPECT_TRUE(all.root_rates);
+  EXPECT_FALSE(pose.training["options"]["root_rates"].get<bool>());
+  EXPECT_DOUBLE_EQ(clip_accuracy(pose, dataset, true), 1.0);
+  const DatasetClip& clip = dataset.clips.front();
+  const Poses local = dataset.poses.middleRows(clip.first_frame, clip.num_frames);
+  const Poses displacements = dataset.displacements.middleRows(clip.first_frame, clip.num_frames);
+  Poses faster = displacements;
+  faster.col(0) *= 3.0;
+  faster.col(2).array() += 0.05;
+  EXPECT_EQ(pose.clip_log_probabilities(local, faster, dataset.fps),
+            pose.clip_log_probabilities(local, displacements, dataset.fps));
+  EXPECT_NE(all.clip_log_probabilities(local, faster, dataset.fps),
+            all.clip_log_probabilities(local, displacements, dataset.fps));
 }
 
 TEST(Classifier, ValidateNamesTheArrayOfTheWrongShape) {
