@@ -318,16 +318,20 @@ VelocityDesign design_velocity(const Poses& path, const VelocityPlan& plan, cons
 
   size_t last_moving = 0;
   double fixed_length = 0.0;  // the distances the plan gives
-  std::string fixed_parts;
+  std::string fixed_parts;    // the first few of them, for the message
+  int distances = 0;
+  constexpr int kNamedDistances = 6;
   for (size_t k = 0; k < spans.size(); ++k) {
     if (!spans[k].stats) continue;
     last_moving = k;
     if (spans[k].plan.extent == PlanSegment::Extent::distance) {
       fixed_length += spans[k].plan.amount;
-      fixed_parts += (fixed_parts.empty() ? "" : ", ") + std::string(gait_name(spans[k].plan.gait)) + " " +
-                     fixed(spans[k].plan.amount, 2) + " m";
+      if (++distances <= kNamedDistances)
+        fixed_parts += (fixed_parts.empty() ? "" : ", ") + std::string(gait_name(spans[k].plan.gait)) + " " +
+                       fixed(spans[k].plan.amount, 2) + " m";
     }
   }
+  if (distances > kNamedDistances) fixed_parts += " and " + std::to_string(distances - kNamedDistances) + " more";
   if (fixed_length > length + options.tolerance)
     throw InputError("the plan covers " + fixed(fixed_length, 2) + " m (" + fixed_parts + ") but the path is " +
                      fixed(length, 2) + " m long");

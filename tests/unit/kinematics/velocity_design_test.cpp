@@ -209,6 +209,16 @@ TEST(VelocityDesign, PlanLongerThanThePathIsAnErrorNamingTheLengths) {
     EXPECT_STREQ(e.what(),
                  "the plan covers 12.00 m (walk 4.00 m, run 6.00 m, walk 2.00 m) but the path is 10.50 m long");
   }
+  // A long plan names its first six distances and counts the others.
+  const VelocityPlan long_plan(100, segment(Gait::walk, kDistance, 1.0));
+  try {
+    design_velocity(straight(10.5), long_plan, dictionary());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "the plan covers 100.00 m (walk 1.00 m, walk 1.00 m, walk 1.00 m, walk 1.00 m, walk 1.00 m, walk "
+                 "1.00 m and 94 more) but the path is 10.50 m long");
+  }
   // Within the tolerance (1 cm) the last segment is shortened instead.
   EXPECT_NO_THROW(design_velocity(straight(11.995), plan, dictionary()));
   try {
