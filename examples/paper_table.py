@@ -200,15 +200,24 @@ def motion_row(model, line):
         percent(line.get("content_recognition", {}).get("rate")), cell(line["foot_sliding_cm_s"], "%.1f"),
         cell(line["bone_deviation_percent"], "%.1f"), cell(line["jitter_m_s3"], "%.1f"),
         cell(line["jitter_ratio"]), cell(line["floor_penetration_cm"], "%.1f"), percent(line["planted_share"]),
-        cell(line["diversity_cm"], "%.1f"))
+        diversity_cell(line))
+
+
+def diversity_cell(line):
+    text = cell(line["diversity_cm"], "%.1f")
+    if line.get("shifted_diversity_cm") is not None:
+        text += " (%.1f)" % line["shifted_diversity_cm"]
+    return text
 
 
 lines.append(motion_row("real data", first["lines"][0]))
 for name, r, _ in models:
     for line in r["lines"][1:]:
         lines.append(motion_row(NAMES.get(name, name), line))
+shifted = any(line.get("shifted_diversity_cm") is not None for _, r, _ in models for line in r["lines"])
 lines += ["", "Diversity: between the takes of one control; for the real clips, between test clips of the same "
-          "style and content.", "",
+          "style and content." + (" In brackets, with each pair compared at its best match in time, shifted by "
+                                  "up to half a second (motion-eval(1))." if shifted else ""), "",
           "Plots: [train and test NLL](nll.png), [style codes](style-codes.png) (first two principal "
           "components of %s's codes of the test clips), [style recognition of generated motion](confusion.png) "
           "(%s, the classifier's confusion)." % (NAMES.get(models[0][0]), NAMES.get(models[0][0])), ""]

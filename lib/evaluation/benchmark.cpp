@@ -249,7 +249,7 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   // The real line: the test clips themselves.
   Line real_line = quality_line("real", real, bones, options.quality);
   {
-    std::vector<double> distances;
+    std::vector<double> distances, shifted_distances;
     std::vector<double> sc_distances;
     for (size_t a = 0; a < real.size(); ++a)
       for (size_t b = 0; b < real.size(); ++b) {
@@ -257,10 +257,15 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
         const Poses first = local_motion(first_frames(real[a], options.sc_frames)).local;
         const Poses second = local_motion(real[b]).local;
         sc_distances.push_back(pose_distance(first, second));
-        if (a < b) distances.push_back(pose_diversity({local_motion(real[a]).local, second}));
+        if (a < b) {
+          const Poses whole_first = local_motion(real[a]).local;
+          distances.push_back(pose_diversity({whole_first, second}));
+          shifted_distances.push_back(pose_diversity({whole_first, second}, kDiversityShiftFrames));
+        }
       }
     result.sc_reference = spread_of(sc_distances);
     real_line.diversity = spread_of(distances).mean;
+    real_line.shifted_diversity = spread_of(shifted_distances).mean;
   }
   add_recognition(real_line, classifiers, real, styles, contents);
 
@@ -269,7 +274,7 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   std::vector<Motion> generated;
   std::vector<std::vector<double>> generated_bones;
   std::vector<std::string> generated_styles, generated_contents;
-  std::vector<double> diversities;
+  std::vector<double> diversities, shifted_diversities;
   for (size_t i = 0; i < real.size(); ++i) {
     SampleOptions sample = generation_options(options);
     sample.takes = options.takes;
@@ -283,10 +288,14 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
       generated_styles.push_back(styles[i]);
       generated_contents.push_back(contents[i]);
     }
-    if (local_takes.size() > 1) diversities.push_back(pose_diversity(local_takes));
+    if (local_takes.size() > 1) {
+      diversities.push_back(pose_diversity(local_takes));
+      shifted_diversities.push_back(pose_diversity(local_takes, kDiversityShiftFrames));
+    }
   }
   Line generated_line = quality_line("generated", generated, generated_bones, options.quality);
   generated_line.diversity = spread_of(diversities).mean;
+  generated_line.shifted_diversity = spread_of(shifted_diversities).mean;
   add_recognition(generated_line, classifiers, generated, generated_styles, generated_contents);
 
   std::vector<std::pair<size_t, size_t>> pairs;

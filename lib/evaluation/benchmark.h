@@ -75,7 +75,8 @@ struct Line {
   std::string name;  // "real", "generated", "transferred", "long"
   long motions = 0;
   MotionQuality quality;
-  double diversity = NAN;  // cm
+  double diversity = NAN;          // cm
+  double shifted_diversity = NAN;  // cm, each pair at its best match in time (pose_diversity)
   std::optional<Recognition> style, content;
 };
 

@@ -140,17 +140,29 @@ double mean_joint_distance(const Eigen::Ref<const Eigen::RowVectorXd>& a, const 
 
 }  // namespace
 
-double pose_diversity(const std::vector<Poses>& takes) {
+double pose_diversity(const std::vector<Poses>& takes, int max_shift) {
   if (takes.size() < 2) return NAN;
   double sum = 0;
   long pairs = 0;
   for (size_t a = 0; a < takes.size(); ++a)
     for (size_t b = a + 1; b < takes.size(); ++b) {
-      const Eigen::Index frames = std::min(takes[a].rows(), takes[b].rows());
-      if (frames == 0 || takes[a].cols() != takes[b].cols()) throw InputError("takes without common frames or joints");
-      double distance = 0;
-      for (Eigen::Index t = 0; t < frames; ++t) distance += mean_joint_distance(takes[a].row(t), takes[b].row(t));
-      sum += distance / double(frames);
+      const Poses &first = takes[a], &second = takes[b];
+      const Eigen::Index shortest = std::min(first.rows(), second.rows());
+      if (shortest == 0 || first.cols() != second.cols()) throw InputError("takes without common frames or joints");
+      // Frame t of the first against frame t + shift of the second.
+      auto distance_at = [&](Eigen::Index shift) {
+        const Eigen::Index begin = std::max<Eigen::Index>(0, -shift),
+                           end = std::min(first.rows(), second.rows() - shift);
+        double distance = 0;
+        for (Eigen::Index t = begin; t < end; ++t) distance += mean_joint_distance(first.row(t), second.row(t + shift));
+        return distance / double(end - begin);
+      };
+      double best = distance_at(0);
+      for (Eigen::Index shift = -max_shift; shift <= max_shift; ++shift) {
+        const Eigen::Index common = std::min(first.rows(), second.rows() - shift) - std::max<Eigen::Index>(0, -shift);
+        if (shift != 0 && 2 * common >= shortest) best = std::min(best, distance_at(shift));
+      }
+      sum += best;
       ++pairs;
     }
   return 100.0 * sum / double(pairs);

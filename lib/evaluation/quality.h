@@ -57,7 +57,14 @@ MotionQuality combine(const std::vector<MotionQuality>& parts);
 
 // Diversity of takes: the mean over pairs of takes of their mean per-joint distance (cm)
 // over their common frames, on root-local poses (frames x 63). NAN with fewer than two.
-double pose_diversity(const std::vector<Poses>& local_takes);
+// With max_shift > 0, each pair's distance is the least over the shifts of one take
+// against the other by up to max_shift frames either way that keep at least half of the
+// shorter take in common: the pair compared at its best match in time, so that two takes
+// that step out of phase are not counted apart for that alone.
+double pose_diversity(const std::vector<Poses>& local_takes, int max_shift = 0);
+// The shift of the shifted diversity: half a second, more than half of a Xia walk's or
+// run's stride, so that any two phases of the step cycle can be matched.
+inline constexpr int kDiversityShiftFrames = 15;
 
 // Mean per-joint distance (cm) between root-local poses `result` and `target`, frame t of
 // `result` against frame t modulo its length of `target`: the style consistency of a

@@ -148,6 +148,7 @@ MotionReport evaluate_motions(const std::vector<Motion>& motions, const std::vec
       local.push_back(local_motion(motions[i]).local);
     }
     report.diversity = pose_diversity(local);
+    report.shifted_diversity = pose_diversity(local, kDiversityShiftFrames);
   }
   return report;
 }
@@ -177,6 +178,7 @@ Json report_json(const MotionReport& report) {
     all[target + "_recognition"] = {{"rate", number(double(counts.first) / double(counts.second))},
                                     {"right", counts.first}, {"total", counts.second}};
   if (std::isfinite(report.diversity)) all["diversity_cm"] = report.diversity;
+  if (std::isfinite(report.shifted_diversity)) all["shifted_diversity_cm"] = report.shifted_diversity;
   out["all"] = all;
   if (report.reference) out["reference"] = item_json(*report.reference);
   return out;
@@ -210,7 +212,9 @@ std::string report_table(const MotionReport& report) {
   if (report.reference) out += row(*report.reference);
   out += "bones against " +
          std::string(report.bone_reference == "reference" ? "the reference's median lengths" : "each motion's own median lengths");
-  if (std::isfinite(report.diversity)) out += format("; diversity between the takes %.2f cm", report.diversity);
+  if (std::isfinite(report.diversity))
+    out += format("; diversity between the takes %.2f cm", report.diversity) +
+           format(" (%.2f at their best match in time)", report.shifted_diversity);
   return out + "\n";
 }
 
@@ -233,6 +237,7 @@ Json report_json(const BenchmarkResult& r, const Json& about) {
     Json j = {{"name", line.name}, {"motions", line.motions}};
     j.update(quality_json(line.quality, reference_jitter));
     j["diversity_cm"] = number(line.diversity);
+    j["shifted_diversity_cm"] = number(line.shifted_diversity);
     if (line.style) j["style_recognition"] = recognition_json(*line.style);
     if (line.content) j["content_recognition"] = recognition_json(*line.content);
     lines.push_back(j);

@@ -35,6 +35,7 @@ struct MotionReport {
   MotionItem all;                      // the motions as one (combine)
   std::optional<MotionItem> reference; // --reference
   double diversity = NAN;              // --takes: between the motions, cm
+  double shifted_diversity = NAN;      // the same, each pair at its best match in time
   std::string bone_reference;          // "median" or "reference"
 };
 

@@ -61,12 +61,13 @@ evaluate() { "$SVR_BIN/motion-eval" --classifiers "$CLASSIFIERS" "$@"; }
   "$SVR_BIN/flow-sample" -q -m "$TINY" "$CLIP" -n 3 --seed 4 -o take-%d.json
   run -0 evaluate -q take-1.json take-2.json take-3.json --same-control --reference "$CLIP"
   echo "$output" >report.json
-  run -0 jq -e '.all.diversity_cm > 0 and .bone_reference == "reference"
+  run -0 jq -e '.all.diversity_cm > 0 and .all.shifted_diversity_cm > 0
+    and .all.shifted_diversity_cm <= .all.diversity_cm and .bone_reference == "reference"
     and .reference.jitter_ratio == 1 and (.motions | length) == 3
     and ([.motions[].jitter_ratio] | all(. > 0))' report.json
   # Identical takes do not differ.
   run -0 evaluate -q take-1.json take-1.json --same-control
-  run -0 jq -e '.all.diversity_cm == 0' <<<"$output"
+  run -0 jq -e '.all.diversity_cm == 0 and .all.shifted_diversity_cm == 0' <<<"$output"
 }
 
 @test "--no-classifiers leaves recognition out; \$STYLEVR_CLASSIFIERS names the file" {
@@ -145,6 +146,8 @@ json.dump(m, open("fast.json", "w"))' "$CLIP"
     and ([.lines[].name] == ["real", "generated", "transferred", "long", "long-footfixed"])
     and .lines[0].style_recognition.rate == 1 and .lines[0].jitter_ratio == 1
     and .lines[1].motions == 2 * .test.clips and .lines[1].diversity_cm > 0
+    and .lines[0].shifted_diversity_cm <= .lines[0].diversity_cm
+    and .lines[1].shifted_diversity_cm <= .lines[1].diversity_cm
     and (.lines[1].style_recognition.confusion | length) == 3
     and (.style_codes.clips | length) == .test.clips and .options.takes == 2
     and (.speeds | endswith("default.speeds.json"))

@@ -109,6 +109,29 @@ TEST(Diversity, OfTakesOffsetByThreeCentimetresIsThreeCentimetres) {
   EXPECT_TRUE(std::isnan(pose_diversity({first})));
 }
 
+// Two takes of one cyclic motion, the second a quarter of a cycle later: apart frame by
+// frame, the same at their best match in time.
+TEST(Diversity, ShiftedMatchesTakesOutOfPhase) {
+  const int frames = 60, period = 20;
+  Poses first(frames, 63), later(frames, 63);
+  for (int t = 0; t < frames; ++t)
+    for (int c = 0; c < 63; ++c) {
+      first(t, c) = 0.1 * std::sin(2 * M_PI * t / period + c);
+      later(t, c) = 0.1 * std::sin(2 * M_PI * (t + 5) / period + c);
+    }
+  EXPECT_GT(pose_diversity({first, later}), 5.0);
+  EXPECT_NEAR(pose_diversity({first, later}, kDiversityShiftFrames), 0.0, 1e-9);
+  EXPECT_NEAR(pose_diversity({later, first}, kDiversityShiftFrames), 0.0, 1e-9);
+  // A shift that leaves less than half of the shorter take in common is not tried: takes of
+  // 8 frames are shifted by 4 at most, and the match at 5 is not found.
+  EXPECT_GT(pose_diversity({first.topRows(8), later.topRows(8)}, kDiversityShiftFrames), 1.0);
+  EXPECT_NEAR(pose_diversity({first.topRows(10), later.topRows(10)}, kDiversityShiftFrames), 0.0, 1e-9);
+  // Takes offset in space stay apart whatever the shift.
+  Poses offset = first;
+  for (int j = 0; j < sk::kNumJoints; ++j) offset.col(3 * j) = offset.col(3 * j).array() + 0.03;
+  EXPECT_NEAR(pose_diversity({first, offset}, kDiversityShiftFrames), 3.0, 1e-9);
+}
+
 TEST(PoseDistance, LoopsAShorterTarget) {
   Poses target = repeated(still_pose(), 2);
   for (int j = 0; j < sk::kNumJoints; ++j) target(1, 3 * j) += 0.02;
