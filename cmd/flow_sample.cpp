@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   app.add_option("-n,--count", sample.takes, "Varied motions for the same control; with more than one, "
                  "the output name holds %d, replaced by the take's number from 1")
       ->capture_default_str()->check(CLI::Range(1, 10000));
+  cli::add_out_of_step_option(app, sample.out_of_step);
   app.add_option("--style", sample.style, "Style of every frame, instead of the control's labels");
   app.add_option("--warmup", sample.warmup_frames,
                  "Frames generated and dropped before the first (they leave the mean pose); default "
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
           {"latent_correlation", sample.latent_correlation ? nlohmann::ordered_json(*sample.latent_correlation)
                                                            : nlohmann::ordered_json("model")},
           {"smoothing_hz", sample.smoothing_hz},
+          {"out_of_step", sample.out_of_step},
           {"take", take + 1}};
     };
     if (stream_frames)

@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   cli::add_label_strength_options(app, benchmark.label_strength, "Benchmark: ");
   cli::add_latent_correlation_option(app, benchmark.latent_correlation, "Benchmark: ");
   cli::add_smoothing_option(app, benchmark.smoothing_hz, "Benchmark: ");
+  cli::add_out_of_step_option(app, benchmark.out_of_step, "Benchmark: ");
   app.add_option("--sc-frames", benchmark.sc_frames, "Benchmark: frames of each style transfer measured")
       ->capture_default_str()->check(CLI::Range(2, 100000));
   app.add_option("--long-frames", benchmark.long_frames, "Benchmark: frames of each long generated trajectory")
@@ -121,6 +122,7 @@ int main(int argc, char** argv) {
                                                   ? nlohmann::ordered_json(*benchmark.latent_correlation)
                                                   : nlohmann::ordered_json("model")},
                        {"smoothing_hz", benchmark.smoothing_hz},
+                       {"out_of_step", benchmark.out_of_step},
                        {"takes", benchmark.takes},
                        {"sc_frames", benchmark.sc_frames}, {"long_frames", benchmark.long_frames},
                        {"leave_out", benchmark.leave_out},

@@ -123,7 +123,7 @@ _stylevr_flow_sample() {
     --warmup) return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --seed\ -m\ --model\ -q\ --quiet\ -t\ --temperature\ --style-strength\ --content-strength\ --latent-correlation\ --smooth\ -n\ --count\ --style\ --warmup\ --stream -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --format\ --seed\ -m\ --model\ -q\ --quiet\ -t\ --temperature\ --style-strength\ --content-strength\ --latent-correlation\ --smooth\ -n\ --count\ --out-of-step\ --style\ --warmup\ --stream -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"
@@ -248,7 +248,7 @@ _stylevr_motion_eval() {
     --classifier-features) _stylevr_compgen choice all\ pose '' "$cur"; return 0 ;;
   esac
   if [[ $cur == -* ]]; then
-    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --style-strength\ --content-strength\ --latent-correlation\ --smooth\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --contact-hold-speed\ --classifier-steps\ --classifier-features -- "$cur")
+    mapfile -t COMPREPLY < <(compgen -W -h\ --help\ --version\ -i\ --input\ -o\ --output\ --seed\ -m\ --model\ -q\ --quiet\ --benchmark\ --train-classifiers\ --dataset\ --classifiers\ --no-classifiers\ --reference\ --same-control\ --json\ --table\ -n\ --takes\ --temperature\ --style-strength\ --content-strength\ --latent-correlation\ --smooth\ --out-of-step\ --sc-frames\ --long-frames\ --speeds\ --leave-out\ --sliding-height\ --contact-speed\ --contact-height\ --contact-hold-speed\ --classifier-steps\ --classifier-features -- "$cur")
     return 0
   fi
   _stylevr_compgen none '' '' "$cur"

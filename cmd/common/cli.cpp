@@ -108,6 +108,13 @@ void add_smoothing_option(CLI::App& app, double& cutoff_hz, const std::string& p
   app.add_option("--smooth", cutoff_hz, prefix + text)->type_name("HZ")->capture_default_str()->check(number_in(0, 14));
 }
 
+void add_out_of_step_option(CLI::App& app, bool& out_of_step, const std::string& prefix) {
+  std::string text = "each take starts its step cycle at a phase of its own, drawn from its seed, so that takes "
+                     "step apart";
+  if (prefix.empty()) text[0] = 'E';
+  app.add_flag("--out-of-step", out_of_step, prefix + text);
+}
+
 SpeedDictionary load_speeds(const std::string& option, std::string* path) {
   const std::string file = find_speeds(option);
   if (path) *path = file;

@@ -89,6 +89,8 @@ void add_latent_correlation_option(CLI::App& app, std::optional<float>& correlat
 void add_label_strength_options(CLI::App& app, LabelStrengths& strength, const std::string& prefix = {});
 // --smooth: the cutoff of the low-pass filter on generated poses (synthesis/synthesis.h).
 void add_smoothing_option(CLI::App& app, double& cutoff_hz, const std::string& prefix = {});
+// --out-of-step: each take's gait clock starts at a phase of its own (synthesis/synthesis.h).
+void add_out_of_step_option(CLI::App& app, bool& out_of_step, const std::string& prefix = {});
 
 // --contact-speed and --contact-height, the thresholds of foot contact detection.
 void add_contact_options(CLI::App& app, ContactOptions& contacts);

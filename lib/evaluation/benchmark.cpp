@@ -24,6 +24,7 @@ SampleOptions generation_options(const BenchmarkOptions& options) {
   sample.label_strength = options.label_strength;
   sample.latent_correlation = options.latent_correlation;
   sample.smoothing_hz = options.smoothing_hz;
+  sample.out_of_step = options.out_of_step;
   return sample;
 }
 

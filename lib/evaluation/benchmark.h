@@ -49,6 +49,7 @@ struct BenchmarkOptions {
   LabelStrengths label_strength;  // of generation (SampleOptions)
   std::optional<float> latent_correlation;  // of generation (SampleOptions)
   double smoothing_hz = kDefaultSmoothingHz;  // of generation and transfer (SampleOptions)
+  bool out_of_step = false;  // of generation (SampleOptions)
   int takes = 5;             // generated takes per control
   int sc_frames = 160;       // frames of each transfer measured (the paper's 160)
   int long_frames = 600;     // frames of each long trajectory (20 s at 30 fps)

@@ -88,6 +88,16 @@ double start_phase(const ModelInfo& info, Eigen::Index style, Eigen::Index conte
   return clock_runs(last) ? clock_phase(last) : 0.0;
 }
 
+// Take k's own start phase of the gait clock (SampleOptions::out_of_step): uniform in
+// [0, 2 pi), from a generator seeded by (seed, k) apart from the take's latents'.
+double take_phase(std::uint64_t seed, int take) {
+  constexpr std::uint32_t kPhaseStream = 1;  // the latents' seed sequence has no fourth value
+  std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                    static_cast<std::uint32_t>(take), kPhaseStream};
+  std::mt19937_64 generator(seq);
+  return std::uniform_real_distribution<double>(0.0, 2.0 * M_PI)(generator);
+}
+
 // The value of a frame's content one-hot (LabelStrengths): its strength, faded toward 1
 // where a content faster than the style's walk (content `walk` of the model, -1 for none;
 // by the model's cadence) goes slower than its pace.
@@ -170,16 +180,23 @@ std::vector<Motion> sample_motions(const LoadedModel& model, const Motion& contr
     step_styles.push_back(styles[size_t(source(i))]);
     step_contents.push_back(contents[size_t(source(i))]);
   }
-  const Eigen::MatrixXf control_rows = model_control(
-      config, displacements,
-      config.gait_clock ? designed_clock(model.info.cadence, displacements, step_styles, step_contents, control.fps,
-                                         start_phase(model.info, styles[0], contents[0]))
-                        : Poses());
+  // The model's control rows: one set for every take, or one a take when they step apart.
+  auto control_rows_from = [&](double phase) {
+    return model_control(config, displacements,
+                         config.gait_clock ? designed_clock(model.info.cadence, displacements, step_styles,
+                                                            step_contents, control.fps, phase)
+                                           : Poses());
+  };
+  const double context_phase = start_phase(model.info, styles[0], contents[0]);
+  std::vector<Eigen::MatrixXf> control_rows;
+  for (int k = 0; k < (options.out_of_step ? takes : 1); ++k)
+    control_rows.push_back(control_rows_from(options.out_of_step ? take_phase(options.seed, k) : context_phase));
   FrameControl frame{Eigen::MatrixXf(takes, config.displacement_size), {}, {}};
   ad::Matrix z(takes, config.pose_size);
   auto step = [&](int i) {
     const int t = source(i);
-    frame.displacement.rowwise() = control_rows.row(i);
+    for (int k = 0; k < takes; ++k)
+      frame.displacement.row(k) = control_rows[options.out_of_step ? size_t(k) : 0].row(i);
     frame.styles.assign(size_t(takes), styles[size_t(t)]);
     frame.contents.assign(size_t(takes), contents[size_t(t)]);
     frame.content_strengths.assign(

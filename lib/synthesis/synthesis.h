@@ -38,6 +38,11 @@ struct SampleOptions {
   double smoothing_hz = kDefaultSmoothingHz;
   std::uint64_t seed = 0;    // take k draws from its own generator, seeded by (seed, k)
   int takes = 1;             // varied motions for the same control, generated together
+  // Each take's gait clock starts at its own phase, drawn from a generator of its own
+  // seeded by (seed, k), instead of where the start context leaves it: takes of one
+  // control step apart rather than together. Off by default: along controls that start at
+  // speed the clock and the context then disagree, and runs are kept less often.
+  bool out_of_step = false;
   std::string style;         // non-empty: this style on every frame
   // Frames generated before the first and dropped, with the first frame's control: they
   // take the context from the mean pose into the motion. -1: the model's tau.

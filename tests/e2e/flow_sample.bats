@@ -161,6 +161,22 @@ print("ok")' take-1.json take-2.json take-3.json one.json
   assert_output ok
 }
 
+# At temperature 0 the takes of one control draw the same latents: in step they are one
+# motion, out of step each starts its clock at its own phase.
+@test "--out-of-step: takes of one control step apart, recorded in the metadata; by default they step together" {
+  need_numpy
+  run -0 sample "$CONTROL" --seed 1 -n 2 -t 0 -o 'together-%d.json'
+  run -0 sample "$CONTROL" --seed 1 -n 2 -t 0 --out-of-step -o 'apart-%d.json'
+  run -0 jq -e '.metadata["flow-sample"].out_of_step == true' apart-2.json
+  run -0 jq -e '.metadata["flow-sample"].out_of_step == false' together-2.json
+  run -0 py '
+t1, t2, a1, a2 = [np.array(json.load(open(f))["positions"]) for f in sys.argv[1:]]
+assert np.abs(t1 - t2).max() < 1e-5, np.abs(t1 - t2).max()
+assert np.abs(a1 - a2).max() > 1e-3, np.abs(a1 - a2).max()
+print("ok")' together-1.json together-2.json apart-1.json apart-2.json
+  assert_output ok
+}
+
 @test "--stream writes one JSON line a frame, the same poses as the whole motion" {
   need_numpy
   run -0 sample "$CONTROL" --seed 6 -o whole.json

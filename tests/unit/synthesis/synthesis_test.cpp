@@ -60,6 +60,29 @@ TEST(SampleMotions, FollowTheControlsRootWithOneMotionPerTake) {
   EXPECT_GT((takes[0].positions - takes[1].positions).cwiseAbs().mean(), 1e-4f);
 }
 
+// At temperature 0 every take draws the same latents: in step, the takes are one motion;
+// out of step, each starts its clock at its own phase and they differ, take k the same
+// however many are made.
+TEST(SampleMotions, OutOfStepTakesStartTheirClocksApart) {
+  const LoadedModel model = tiny_model();
+  ASSERT_TRUE(model.flow->config().gait_clock);
+  const Motion control = synthetic_clip("old", "walk");
+  SampleOptions options;
+  options.takes = 3;
+  options.temperature = 0;
+  const std::vector<Motion> in_step = sample_motions(model, control, options);
+  EXPECT_EQ(in_step[0].positions, in_step[1].positions);
+  options.out_of_step = true;
+  const std::vector<Motion> apart = sample_motions(model, control, options);
+  EXPECT_GT((apart[0].positions - apart[1].positions).cwiseAbs().maxCoeff(), 1e-3f);
+  EXPECT_GT((apart[1].positions - apart[2].positions).cwiseAbs().maxCoeff(), 1e-3f);
+  options.takes = 2;
+  const std::vector<Motion> fewer = sample_motions(model, control, options);
+  EXPECT_LT((fewer[1].positions - apart[1].positions).cwiseAbs().maxCoeff(), 1e-4f);
+  options.seed = 1;
+  EXPECT_GT((sample_motions(model, control, options)[1].positions - apart[1].positions).cwiseAbs().maxCoeff(), 1e-3f);
+}
+
 // A straight control of `style` and `content` at `speed` m/s, placed from its displacements.
 Motion straight_control(const std::string& style, const std::string& content, double speed) {
   Motion control = synthetic_clip(style, content);
