@@ -145,7 +145,8 @@ Tool::Tool(std::string name, const std::string& description, Takes takes)
                    "output's extension, else json")
         ->check(CLI::IsMember({"json", "npz", "npy"}));
   }
-  if (takes.seed) app.add_option("--seed", options.seed, "Seed of the random choices")->capture_default_str()->check(seed_value());
+  if (takes.seed)
+    app.add_option("--seed", options.seed, "Seed of the random choices")->capture_default_str()->check(seed_value());
   if (takes.model)
     app.add_option("-m,--model", options.model,
                    "Model file; default $STYLEVR_MODEL, else the default model");

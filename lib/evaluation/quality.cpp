@@ -157,10 +157,10 @@ double pose_diversity(const std::vector<Poses>& takes, int max_shift) {
         for (Eigen::Index t = begin; t < end; ++t) distance += mean_joint_distance(first.row(t), second.row(t + shift));
         return distance / double(end - begin);
       };
-      double best = distance_at(0);
+      double best = INFINITY;
       for (Eigen::Index shift = -max_shift; shift <= max_shift; ++shift) {
         const Eigen::Index common = std::min(first.rows(), second.rows() - shift) - std::max<Eigen::Index>(0, -shift);
-        if (shift != 0 && 2 * common >= shortest) best = std::min(best, distance_at(shift));
+        if (shift == 0 || 2 * common >= shortest) best = std::min(best, distance_at(shift));
       }
       sum += best;
       ++pairs;

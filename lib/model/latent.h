@@ -15,7 +15,8 @@ namespace svr {
 
 // The default spread of the latents around their style's mean (flow-sample's --temperature):
 // 0.7, as Glow's samples. On the Xia test controls and designed paths it keeps the styles
-// recognised as often as at 1, with bones nearer their length and less shaking (examples/models/README.md).
+// recognised as often as at 1, with bones nearer their length and less shaking
+// (examples/models/README.md).
 inline constexpr float kDefaultTemperature = 0.7f;
 
 class Latent {
