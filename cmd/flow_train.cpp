@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
 
   return tool.run(argc, argv, [&] {
     cli::refuse_binary_terminal(tool.options.output);
+    for (const std::string& path : {tool.options.output, session.checkpoint}) cli::check_writable(path);
     if (train.free_rollout > 0 && !(train.rollout > 0))
       throw UsageError("--free-rollout needs --rollout above 0: its windows are part of the rollouts");
     if (train.rest_start > 0 && !(train.rollout > 0))

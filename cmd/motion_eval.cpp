@@ -74,6 +74,8 @@ int main(int argc, char** argv) {
     if (train_mode != (app.count("--output") > 0))
       throw UsageError(train_mode ? "--train-classifiers needs -o FILE"
                                   : "-o is the classifier file of --train-classifiers; the report goes to --json FILE");
+    if (train_mode) cli::check_writable(tool.options.output);
+    cli::check_writable(json_path);
     const Dataset dataset = dataset_path.empty() ? Dataset{} : dataset_file::decode(cli::read_input(dataset_path), dataset_path);
     if (train_mode) {
       cli::refuse_binary_terminal(tool.options.output);

@@ -30,6 +30,19 @@ int write_all(int fd, std::string_view bytes) {
   return 0;
 }
 
+// Creates the hidden temporary file beside `path` (".NAME.XXXXXX") and returns its
+// descriptor, its name in `temporary`; throws InputError when the folder cannot take it.
+int create_temporary(const std::string& path, std::string& temporary) {
+  const std::filesystem::path target(path);
+  std::string hidden = target.filename().string();
+  hidden.insert(hidden.begin(), '.');
+  hidden += ".XXXXXX";
+  temporary = (target.parent_path().empty() ? std::filesystem::path(".") : target.parent_path()) / hidden;
+  const int fd = ::mkstemp(temporary.data());
+  if (fd < 0) throw InputError(std::string("cannot create output: ") + std::strerror(errno), path);
+  return fd;
+}
+
 }  // namespace
 
 std::string read_input(const std::string& path) {
@@ -51,6 +64,13 @@ void refuse_binary_terminal(const std::string& path) {
     throw UsageError("refusing to write binary output to a terminal; redirect it or give -o FILE");
 }
 
+void check_writable(const std::string& path) {
+  if (path.empty() || path == "-") return;
+  std::string temporary;
+  ::close(create_temporary(path, temporary));
+  std::remove(temporary.c_str());
+}
+
 void write_output(const std::string& path, std::string_view bytes, bool binary) {
   if (binary) refuse_binary_terminal(path);
   if (path == "-") {
@@ -61,14 +81,8 @@ void write_output(const std::string& path, std::string_view bytes, bool binary) 
     }
     return;
   }
-  const std::filesystem::path target(path);
-  std::string hidden = target.filename().string();
-  hidden.insert(hidden.begin(), '.');
-  hidden += ".XXXXXX";
-  std::string temporary = (target.parent_path().empty() ? std::filesystem::path(".")
-                                                        : target.parent_path()) / hidden;
-  const int fd = ::mkstemp(temporary.data());
-  if (fd < 0) throw InputError(std::string("cannot create output: ") + std::strerror(errno), path);
+  std::string temporary;
+  const int fd = create_temporary(path, temporary);
   ::fchmod(fd, 0644);  // mkstemp makes 0600; an output file is as readable as any other
   const int error = write_all(fd, bytes);
   const int close_error = ::close(fd) ? errno : 0;

@@ -18,6 +18,11 @@ struct ClosedPipe {};
 // call it before starting.
 void refuse_binary_terminal(const std::string& path);
 
+// Throws InputError, as write_output would, when a file cannot be made beside `path` (its
+// folder is missing or not writable); "-" and "" pass. Tools whose work is long call it
+// for every file they will write before starting.
+void check_writable(const std::string& path);
+
 // Writes `bytes` to `path` ("-" = stdout) atomically. `binary` refuses a terminal.
 void write_output(const std::string& path, std::string_view bytes, bool binary);
 

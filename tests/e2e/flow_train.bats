@@ -104,6 +104,25 @@ print("ok")' plain.npz a.npz "$2"
   assert_no_output_file . out.npz
 }
 
+# A model or checkpoint that could not be written is said before any training, not after it.
+@test "-o or --checkpoint in a folder that is missing (or read-only): exit 1 before the first step" {
+  run --separate-stderr train "$DATASET" --steps 1 --log log.jsonl -o missing/out.npz
+  assert_failure 1
+  assert_error_line "missing/out.npz" "cannot create output"
+  [[ ! -e log.jsonl ]] || fail "training started: $(cat log.jsonl)"
+  run --separate-stderr train "$DATASET" --steps 1 --checkpoint missing/ckpt.npz -o out.npz
+  assert_failure 1
+  assert_error_line "missing/ckpt.npz" "cannot create output"
+  assert_no_output_file . out.npz
+  mkdir locked && chmod a-w locked
+  if [[ ! -w locked ]]; then  # root writes anywhere
+    run --separate-stderr train "$DATASET" --steps 1 -o locked/out.npz
+    assert_failure 1
+    assert_error_line "locked/out.npz" "cannot create output"
+  fi
+  [[ -z $(ls -A locked) ]] || fail "a file was left in locked/: $(ls -A locked)"
+}
+
 @test "resuming from a model file that is no checkpoint: exit 1" {
   run -0 train "$DATASET" --steps 1 -q -o model.npz
   run --separate-stderr train "$DATASET" --steps 2 --resume model.npz -o out.npz

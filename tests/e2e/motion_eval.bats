@@ -229,6 +229,13 @@ json.dump(m, open("fast.json", "w"))' "$CLIP"
   assert_failure 1
   assert_error_line "$TINY"
   assert_no_output_file . out.npz
+  # A report or classifier file that could not be written is said before the work.
+  run --separate-stderr evaluate --benchmark --dataset "$DATASET" -m "$TINY" --json missing/out.json
+  assert_failure 1
+  assert_error_line "missing/out.json" "cannot create output"
+  run --separate-stderr evaluate --train-classifiers --dataset "$DATASET" -o missing/out.npz
+  assert_failure 1
+  assert_error_line "missing/out.npz" "cannot create output"
 }
 
 @test "real data: the default classifiers recognise Xia test clips; the benchmark of the default model runs" {
