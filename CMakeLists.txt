@@ -108,8 +108,10 @@ add_library(svr_formats STATIC
   formats/rig_file.cpp
   formats/bvh_export.cpp
   formats/gltf.cpp
-  formats/classifier_file.cpp)
+  formats/classifier_file.cpp
+  formats/default_files.cpp)
 target_include_directories(svr_formats PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(svr_formats PRIVATE SVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(svr_formats PUBLIC svr_model TinyGLTF::TinyGLTF PRIVATE ZLIB::ZLIB)
 
 # Draco mesh compression, for export-gltf alone. libdraco.so exports an old copy of
@@ -134,7 +136,7 @@ add_library(svr_cli STATIC
   cmd/common/cli.cpp
   cmd/common/output.cpp)
 target_link_libraries(svr_cli PUBLIC svr_evaluation CLI11::CLI11)
-target_compile_definitions(svr_cli PUBLIC SVR_VERSION="${PROJECT_VERSION}" SVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(svr_cli PUBLIC SVR_VERSION="${PROJECT_VERSION}")
 
 set(SVR_TOOLS bvh-import flow-train flow-sample flow-transfer velocity-design traj-draw-import
   retarget footfix export-gltf export-bvh motion-eval)

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
       throw UsageError("--count " + std::to_string(sample.takes) + " needs an output name with %d");
     if (stream_frames && output != "-") throw UsageError("--stream writes to standard output only");
     const LoadedModel model = tool.load_model();
-    const std::string model_path = cli::find_model(tool.options.model);
+    const std::string model_path = find_model(tool.options.model);
     const Motion control = tool.read_motion();
     stream::require(control, {stream::Field::fps, stream::Field::displacements, stream::Field::content},
                     tool.input_name());

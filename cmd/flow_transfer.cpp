@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
     stream::require(style, {Field::fps, Field::positions, Field::root, Field::style, Field::content}, style_path);
     Motion motion = transfer_style(model, content, style, smoothing_hz);
     motion.metadata["flow-transfer"] = {
-        {"model", cli::find_model(tool.options.model)}, {"style_clip", style_path}, {"smoothing_hz", smoothing_hz}};
+        {"model", find_model(tool.options.model)}, {"style_clip", style_path}, {"smoothing_hz", smoothing_hz}};
     tool.write_motion(motion);
   });
 }

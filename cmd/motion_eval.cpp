@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
     if (!no_classifiers) {
       std::string path;
       try {
-        path = cli::find_classifiers(classifiers_path);  // throws only when none is given or installed
+        path = find_classifiers(classifiers_path);  // throws only when none is given or installed
       } catch (const InputError&) {
         tool.log("no classifier file found: no recognition");
       }
@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
       const BenchmarkResult result = run_benchmark(model, dataset, classifiers, speeds, benchmark,
                                                    [&](const std::string& m) { tool.log(m); });
       const nlohmann::ordered_json about = {
-          {"model", {{"file", cli::find_model(tool.options.model)}, {"preset", model.info.preset},
+          {"model", {{"file", find_model(tool.options.model)}, {"preset", model.info.preset},
                      {"config", model_file::config_to_json(model.flow->config())},
                      {"steps", model.info.training.value("steps", nlohmann::ordered_json())},
                      {"training", model.info.training},

@@ -49,6 +49,7 @@ set(SVR_UNIT_TESTS
   unit/synthesis/synthesis_test.cpp
   unit/model/classifier_test.cpp
   unit/formats/classifier_file_test.cpp
+  unit/formats/default_files_test.cpp
   unit/evaluation/quality_test.cpp
   unit/evaluation/clustering_test.cpp
   unit/evaluation/benchmark_test.cpp
@@ -59,7 +60,8 @@ target_link_libraries(unit_tests PRIVATE svr_evaluation TinyGLTF::TinyGLTF GTest
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(unit_tests PRIVATE
   SVR_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
-  SVR_TEST_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+  SVR_TEST_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
+  SVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(unit_tests DISCOVERY_TIMEOUT 60)
 
 # End-to-end tests: the real binaries under bats.

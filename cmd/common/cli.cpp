@@ -3,7 +3,6 @@
 #include <charconv>
 #include <csignal>
 #include <cstdlib>
-#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <new>
@@ -44,32 +43,6 @@ CLI::Validator seed_value() {
         return {};
       },
       form);
-}
-
-std::string find_default_file(const std::string& option, const DefaultFile& file) {
-  if (!option.empty()) return option;
-  if (const char* env = std::getenv(file.environment.c_str()); env && *env) return env;
-  namespace fs = std::filesystem;
-  std::error_code error;
-  const fs::path binary = fs::read_symlink("/proc/self/exe", error);
-  std::vector<fs::path> candidates;
-  if (!error) candidates.push_back(binary.parent_path().parent_path() / "share/stylevr/models" / file.file_name);
-  candidates.push_back(fs::path(SVR_SOURCE_DIR) / "examples/models" / file.file_name);
-  std::string looked;
-  for (const fs::path& candidate : candidates) {
-    if (fs::is_regular_file(candidate, error)) return candidate.string();
-    looked += (looked.empty() ? "" : ", ") + candidate.string();
-  }
-  throw InputError("no " + file.what + ": give " + file.option + " or set " + file.environment,
-                   "looked for " + looked);
-}
-
-std::string find_model(const std::string& option) {
-  return find_default_file(option, {"model", "--model", "STYLEVR_MODEL", "default.npz"});
-}
-
-std::string find_speeds(const std::string& option) {
-  return find_default_file(option, {"speed dictionary", "--speeds", "STYLEVR_SPEEDS", "default.speeds.json"});
 }
 
 void add_speeds_option(CLI::App& app, std::string& speeds) {
@@ -119,10 +92,6 @@ SpeedDictionary load_speeds(const std::string& option, std::string* path) {
   const std::string file = find_speeds(option);
   if (path) *path = file;
   return speed_dictionary_file::decode(read_input(file), file);
-}
-
-std::string find_classifiers(const std::string& option) {
-  return find_default_file(option, {"classifier file", "--classifiers", "STYLEVR_CLASSIFIERS", "default.classifiers.npz"});
 }
 
 CLI::Validator positive_number(double upper) { return bounded(0.0, true, upper); }

@@ -20,6 +20,7 @@
 #include <string>
 
 #include "core/motion.h"
+#include "formats/default_files.h"
 #include "formats/joint_map.h"
 #include "formats/model_file.h"
 #include "kinematics/contacts.h"
@@ -51,30 +52,10 @@ struct Takes {
   bool joint_map = false;
 };
 
-// A data file a tool uses by default (a model, a speed dictionary): `option` when given,
-// else $environment, else file_name installed beside the binary
-// (BINDIR/../share/stylevr/models/FILE) or, in a build tree, the repository's
-// examples/models/FILE. Throws InputError naming where it looked when there is none.
-struct DefaultFile {
-  std::string what;         // for the message: "model"
-  std::string option;       // "--model"
-  std::string environment;  // "STYLEVR_MODEL"
-  std::string file_name;    // "default.npz"
-};
-std::string find_default_file(const std::string& option, const DefaultFile& file);
-
-// The model file a tool uses: --model, else $STYLEVR_MODEL, else default.npz (above).
-std::string find_model(const std::string& option);
-// The speed dictionary (velocity-design, and motion-eval's designed paths): --speeds, else
-// $STYLEVR_SPEEDS, else default.speeds.json (above).
-std::string find_speeds(const std::string& option);
+// --speeds: the speed dictionary (found as formats/default_files.h says).
 void add_speeds_option(CLI::App& app, std::string& speeds);
 // The dictionary of find_speeds(option), read and checked; `path`, when given, gets its file.
 SpeedDictionary load_speeds(const std::string& option, std::string* path = nullptr);
-
-// The classifiers of the evaluation (motion-eval): --classifiers, else $STYLEVR_CLASSIFIERS,
-// else default.classifiers.npz (above).
-std::string find_classifiers(const std::string& option);
 
 // Option checks with messages that quote the value and say the accepted form.
 CLI::Validator positive_number(double upper);  // 0 < value <= upper

@@ -252,16 +252,16 @@ BenchmarkResult run_benchmark(const LoadedModel& model, const Dataset& dataset,
   {
     std::vector<double> distances, shifted_distances;
     std::vector<double> sc_distances;
+    std::vector<Poses> real_local;
+    for (const Motion& clip : real) real_local.push_back(local_motion(clip).local);
     for (size_t a = 0; a < real.size(); ++a)
       for (size_t b = 0; b < real.size(); ++b) {
         if (a == b || styles[a] != styles[b] || contents[a] != contents[b]) continue;
         const Poses first = local_motion(first_frames(real[a], options.sc_frames)).local;
-        const Poses second = local_motion(real[b]).local;
-        sc_distances.push_back(pose_distance(first, second));
+        sc_distances.push_back(pose_distance(first, real_local[b]));
         if (a < b) {
-          const Poses whole_first = local_motion(real[a]).local;
-          distances.push_back(pose_diversity({whole_first, second}));
-          shifted_distances.push_back(pose_diversity({whole_first, second}, kDiversityShiftFrames));
+          distances.push_back(pose_diversity({real_local[a], real_local[b]}));
+          shifted_distances.push_back(pose_diversity({real_local[a], real_local[b]}, kDiversityShiftFrames));
         }
       }
     result.sc_reference = spread_of(sc_distances);
